@@ -1,0 +1,1 @@
+foliate_module(control DEPS foliate::core)
