@@ -172,6 +172,33 @@ TEST(RmrStarPlanner, WithoutShortcuttingTheCostIsTheRawCost) {
   EXPECT_DOUBLE_EQ(r.plan->cost, r.stats["cost_raw"].get<double>());
 }
 
+// The seed's lazy loop (incremental searches after each invalid path) and
+// lazy A* (edges checked at expansion) are different searches for the same
+// optimum over the valid roadmap: equal raw cost, and the incremental one
+// really re-planned.
+TEST(RmrStarPlanner, BothLazyChecksFindTheSameOptimum) {
+  const std::string roadmap = temp_path("lazy.bin");  // one roadmap (the slow part) for all four queries
+  plan("ch3-1", 4, {{"n", "3"}, {"save_roadmap", roadmap}});
+  for (const char* task : {"ch3-1", "ch3-5"}) {
+    auto query = [&](const char* lazy_check) {
+      return plan(task, 4,
+                  {{"n", "3"}, {"shortcut", "false"}, {"load_roadmap", roadmap}, {"lazy_check", lazy_check}});
+    };
+    const PlannerResult path = query("path");
+    const PlannerResult expansion = query("expansion");
+    ASSERT_EQ(path.status, expansion.status) << task;
+    if (!path.plan) {
+      ADD_FAILURE() << task << " is solved at this setting (see above)";
+      continue;
+    }
+    EXPECT_GT(path.stats["lazy_iterations"].get<int>(), 1) << task;
+    EXPECT_EQ(expansion.stats["lazy_iterations"].get<int>(), 1) << task;
+    EXPECT_NEAR(path.plan->cost, expansion.plan->cost, 1e-9) << task;
+    EXPECT_TRUE(validate_plan(Problem::from_task(regrasp(), task), *expansion.plan).valid) << task;
+  }
+  std::filesystem::remove(roadmap);
+}
+
 TEST(RmrStarPlanner, ALoadedRoadmapAnswersLikeTheBuiltOne) {
   const std::string path = temp_path("planner.bin");
   const PlannerResult built = plan("ch3-1", 4, {{"n", "3"}, {"save_roadmap", path}});
@@ -199,6 +226,7 @@ TEST(RmrStarPlanner, RejectsBadParameters) {
   EXPECT_THROW(make({{"k_scale", "0"}}), InputError);
   EXPECT_THROW(make({{"shortcut", "maybe"}}), InputError);
   EXPECT_THROW(make({{"nc", "30"}}), InputError);  // unknown key, not ignored
+  EXPECT_THROW(make({{"lazy_check", "eager"}}), InputError);
   EXPECT_NO_THROW(make({{"n_c", "30"}, {"n_i", "300"}, {"n_t", "3"}, {"threads", "2"}}));
 }
 

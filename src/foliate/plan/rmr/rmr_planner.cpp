@@ -6,7 +6,9 @@
 #include <limits>
 #include <numbers>
 #include <queue>
+#include <set>
 #include <unordered_set>
+#include <utility>
 
 #include "foliate/core/error.hpp"
 #include "foliate/core/parallel.hpp"
@@ -464,6 +466,22 @@ class QueryGraph {
     for (std::uint32_t l = 0; l < count; ++l) {
       if (id_of(l) != start_node_) members[contact_of(id_of(l))].push_back(l);
     }
+    using RowMatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    std::vector<RowMatX> member_q(c_ + 1);
+    std::vector<Eigen::Index> position(count, 0);
+    for (std::uint32_t c = 0; c <= c_; ++c) {
+      member_q[c].resize(dof_, static_cast<Eigen::Index>(members[c].size()));
+      for (std::size_t j = 0; j < members[c].size(); ++j) {
+        const auto col = static_cast<Eigen::Index>(j);
+        member_q[c].col(col) = Eigen::Map<const VecX>(configuration_data(id_of(members[c][j])), dof_);
+        position[members[c][j]] = col;
+      }
+    }
+    std::vector<Eigen::Index> active(c_ + 1);  // unsettled members are the first active[c] columns
+    for (std::uint32_t c = 0; c <= c_; ++c) active[c] = static_cast<Eigen::Index>(members[c].size());
+    Eigen::ArrayXd distance2, slack;
+    std::vector<bool> entered(count, false);  // cost set through the node's transition
+    std::vector<bool> settled(count, false);
     std::vector<std::uint32_t> partner(count, kNone);
     for (const RoadmapEdge& e : r_.extra_edges) {
       if (e.kind != RoadmapEdge::Kind::kTransition) continue;
@@ -484,6 +502,17 @@ class QueryGraph {
         open.emplace(0.0, l);
       }
     }
+    // The contact-local copy of cost, column-aligned with member_q.
+    std::vector<Eigen::ArrayXd> member_cost(c_ + 1);
+    for (std::uint32_t c = 0; c <= c_; ++c) {
+      member_cost[c].resize(static_cast<Eigen::Index>(members[c].size()));
+      for (std::size_t j = 0; j < members[c].size(); ++j)
+        member_cost[c](static_cast<Eigen::Index>(j)) = cost[members[c][j]];
+    }
+    auto set_cost = [&](std::uint32_t l, double value) {
+      cost[l] = value;
+      member_cost[contact_of(id_of(l))](position[l]) = value;
+    };
     const double ct = domain_.transition_cost();
     for (std::size_t pops = 0; !open.empty(); ++pops) {
       if ((pops & 255) == 0 && termination.should_stop({})) {
@@ -493,18 +522,49 @@ class QueryGraph {
       const double d = open.top().first;
       const std::uint32_t l = open.top().second;
       open.pop();
-      if (d > cost[l]) continue;
+      if (d > cost[l] || settled[l]) continue;
+      settled[l] = true;
       const std::uint32_t p = partner[l];
       if (p != kNone && d + ct < cost[p]) {
-        cost[p] = d + ct;
+        set_cost(p, d + ct);
+        entered[p] = true;
         open.emplace(cost[p], p);
       }
-      const Eigen::Map<const VecX> ql(configuration_data(id_of(l)), dof_);
-      for (std::uint32_t m : members[contact_of(id_of(l))]) {
-        if (cost[m] <= d) continue;
-        const double candidate = d + (Eigen::Map<const VecX>(configuration_data(id_of(m)), dof_) - ql).norm();
+      // l is settled: it leaves its contact's active (unsettled) columns.
+      const std::uint32_t c = contact_of(id_of(l));
+      RowMatX& q = member_q[c];
+      std::vector<std::uint32_t>& mem = members[c];
+      {
+        const Eigen::Index last = --active[c];
+        const Eigen::Index at = position[l];
+        q.col(at).swap(q.col(last));
+        std::swap(member_cost[c](at), member_cost[c](last));
+        std::swap(mem[static_cast<std::size_t>(at)], mem[static_cast<std::size_t>(last)]);
+        position[mem[static_cast<std::size_t>(at)]] = at;
+        position[l] = last;
+      }
+      // Within a contact the straight line is the shortest motion, so only
+      // a node reached through its transition (an entry) can improve the
+      // others: one reached by a straight line from an entry e gives
+      // d + |l - m| >= cost(e) + |e - m|. The distances from an entry to
+      // its contact's unsettled transitions are one vectorised pass over
+      // their coordinates (row-major: one row per joint).
+      if (!entered[l]) continue;
+      const Eigen::Index n_active = active[c];
+      const Eigen::Index col = position[l];
+      distance2.setZero(n_active);
+      for (Eigen::Index k = 0; k < dof_; ++k)
+        distance2 += (q.row(k).head(n_active).array() - q(k, col)).square();
+      // m improves iff |l - m| < cost[m] - d: compared squared, so the pass
+      // has no square roots and no indirection until a hit.
+      slack = member_cost[c].head(n_active) - d;
+      for (Eigen::Index j = 0; j < n_active; ++j) {
+        if (!(distance2(j) < slack(j) * slack(j))) continue;
+        const std::uint32_t m = mem[static_cast<std::size_t>(j)];
+        const double candidate = d + std::sqrt(distance2(j));
         if (candidate < cost[m]) {
-          cost[m] = candidate;
+          set_cost(m, candidate);
+          entered[m] = false;
           open.emplace(candidate, m);
         }
       }
@@ -593,6 +653,7 @@ class QueryGraph {
       status = domain_.is_motion_valid(configuration(u), configuration(v), att, ws, CheckScope::kObjectsOnly)
                    ? EdgeStatus::kValid
                    : EdgeStatus::kInvalid;
+      if (status == EdgeStatus::kInvalid) invalidated_.emplace_back(u, v);
       return status == EdgeStatus::kValid;
     }
     const RoadmapEdge& edge = kind == kExtraRef ? r_.extra_edges[index] : edges_[index];
@@ -605,8 +666,25 @@ class QueryGraph {
     // Check from the endpoint known valid (a transition or the start: edge.a,
     // the larger id) towards the other, against everything.
     status = motion_valid(edge, ws) ? EdgeStatus::kValid : EdgeStatus::kInvalid;
-    if (status == EdgeStatus::kInvalid) check_star(edge.a, ws);
+    if (status == EdgeStatus::kInvalid) {
+      invalidated_.emplace_back(edge.a, edge.b);
+      check_star(edge.a, ws);
+    }
     return status == EdgeStatus::kValid;
+  }
+
+  // True when the edge's verdict is already known to be valid (transition
+  // edges are valid by construction).
+  bool known_valid(std::uint64_t edge_ref) const {
+    const auto kind = static_cast<RefKind>(edge_ref >> 62);
+    const std::uint64_t index = edge_ref & ((std::uint64_t{1} << 62) - 1);
+    if (kind == kSharedRef) {
+      return shared_status(static_cast<std::uint32_t>(index / r_.shared_edge_count),
+                           static_cast<std::uint32_t>(index % r_.shared_edge_count)) == EdgeStatus::kValid;
+    }
+    const RoadmapEdge& edge = kind == kExtraRef ? r_.extra_edges[index] : edges_[index];
+    const EdgeStatus status = kind == kExtraRef ? r_.extra_edge_status[index] : edge_status_[index];
+    return edge.kind == RoadmapEdge::Kind::kTransition || status == EdgeStatus::kValid;
   }
 
   // Motion edges leave a transition close to contact (the gripper at the
@@ -623,6 +701,7 @@ class QueryGraph {
       if (!domain_.is_end_piece_valid(configuration(edge.a), configuration(edge.b), att, ws,
                                       CheckScope::kAll)) {
         status = EdgeStatus::kInvalid;
+        invalidated_.emplace_back(edge.a, edge.b);
       }
     };
     if (x < start_shared_) {
@@ -662,8 +741,26 @@ class QueryGraph {
       ns = domain_.is_valid(r_.nodes.col(i), this->contact(contact), ws, CheckScope::kObjectsOnly)
                ? EdgeStatus::kValid
                : EdgeStatus::kInvalid;
+      if (ns == EdgeStatus::kInvalid) invalidated_.emplace_back(u, u);
     }
     return ns == EdgeStatus::kValid;
+  }
+
+  // Known invalid in its contact (decided by node_valid, on expansion or
+  // while checking a path's edges).
+  bool known_invalid_node(std::uint32_t u) const {
+    const bool shared_sampled = u < c_ * n_;
+    const bool shared_start = u >= start_shared_ && u < overlay_base_;
+    if (!shared_sampled && !shared_start) return false;
+    return node_status(shared_sampled ? u / n_ : c_, shared_sampled ? u % n_ : u - start_shared_) ==
+           EdgeStatus::kInvalid;
+  }
+
+  // What checks have found invalid since the last call: edges (a, b) and
+  // nodes (u, u). An incremental search must hear of every one, including
+  // the edges check_star decides on the side.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> take_invalidated() {
+    return std::exchange(invalidated_, {});
   }
 
   int docking_transitions() const { return docking_transitions_; }
@@ -711,7 +808,278 @@ class QueryGraph {
   int docking_transitions_ = 0;
   bool stopped_ = false;
   std::unordered_set<std::uint32_t> starred_;  // transitions whose edges' first pieces were checked
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> invalidated_;
 };
+
+// The seed's lazy checking: search as if every unknown edge were valid,
+// check the edges of the returned path, drop the invalid ones, search again.
+// The searches after the first are incremental (Lifelong Planning A*,
+// Koenig & Likhachev): dropping an edge re-plans only the part of the
+// search tree that hung below it, with the same consistent heuristic, so
+// each answer is the optimal path over the edges not yet found invalid,
+// exactly as a search from scratch would give.
+class IncrementalSearch {
+ public:
+  IncrementalSearch(QueryGraph& graph, DomainWorkspace& ws, RmrQueryResult& result)
+      : graph_(graph),
+        ws_(ws),
+        result_(result),
+        g_(graph.node_count(), kInf),
+        rhs_(graph.node_count(), kInf),
+        parent_(graph.node_count(), kNone),
+        parent_edge_(graph.node_count(), 0) {
+    const std::uint32_t s = graph_.start_node();
+    rhs_[s] = 0.0;
+    if (graph_.heuristic(s) < kInf) push(s);
+  }
+
+  // The optimal path to a goal contact over the edges not known invalid;
+  // empty when there is none or `termination` stops the search.
+  std::vector<std::uint32_t> shortest_path(const Termination& termination) {
+    for (std::size_t pops = 0; !open_.empty(); ++pops) {
+      if ((pops & 255) == 0 && termination.should_stop({})) {
+        result_.stopped = true;
+        return {};
+      }
+      const Entry top = open_.top();
+      if (top.key != key(top.node)) {  // stale: a fresher entry exists, or the node is consistent
+        open_.pop();
+        continue;
+      }
+      // Done when no inconsistent node could still lower the cheapest
+      // goal, and that goal is itself consistent.
+      if (!goals_.empty()) {
+        const auto [best, goal] = *goals_.begin();
+        // f ties within rounding (the heuristic is exact along many paths)
+        // are decided by g, as LPA*'s second key component demands.
+        constexpr double kTie = 1e-9;
+        const bool below = top.key.f < best - kTie || (top.key.f <= best + kTie && top.key.g < best);
+        if (g_[goal] == rhs_[goal] && !below) break;
+      }
+      open_.pop();
+      expand(top.node);
+    }
+    std::vector<std::uint32_t> path;
+    if (goals_.empty()) return path;
+    for (std::uint32_t v = goals_.begin()->second; v != kNone; v = parent_[v]) {
+      path.push_back(v);
+      if (path.size() > g_.size())
+        throw UsageError("rmr-star: cycle in the search tree (a zero-cost loop in the roadmap)");
+    }
+    std::reverse(path.begin(), path.end());
+    return path;
+  }
+
+  // Edge (a, b), or node a when a == b, was found invalid: re-derive the
+  // endpoints from their remaining neighbours.
+  void removed(std::uint32_t a, std::uint32_t b) {
+    update(a);
+    if (b != a) update(b);
+  }
+  std::uint64_t parent_edge(std::uint32_t v) const { return parent_edge_[v]; }
+
+ private:
+  struct Key {
+    double f, g;
+    bool operator<(const Key& o) const { return f < o.f || (f == o.f && g < o.g); }
+    bool operator!=(const Key& o) const { return f != o.f || g != o.g; }
+  };
+  struct Entry {
+    Key key;
+    std::uint32_t node;
+  };
+  struct Later {
+    bool operator()(const Entry& a, const Entry& b) const {
+      if (a.key.f != b.key.f) return a.key.f > b.key.f;
+      if (a.key.g != b.key.g) return a.key.g > b.key.g;
+      return a.node > b.node;
+    }
+  };
+
+  // Inconsistent nodes are keyed by min(g, rhs); consistent ones have no
+  // valid entry (kNoKey never matches a pushed key).
+  Key key(std::uint32_t v) {
+    if (g_[v] == rhs_[v]) return kNoKey;
+    const double m = std::min(g_[v], rhs_[v]);
+    return {m + graph_.heuristic(v), m};
+  }
+  void push(std::uint32_t v) {
+    if (g_[v] != rhs_[v]) open_.push({key(v), v});
+  }
+  void set_g(std::uint32_t v, double value) {
+    if (graph_.is_goal(v)) {
+      if (g_[v] < kInf) goals_.erase({g_[v], v});
+      if (value < kInf) goals_.insert({value, v});
+    }
+    g_[v] = value;
+  }
+
+  // rhs(v) = min over the neighbours w of g(w) + c(w, v); infinite for a
+  // node known invalid or without a finite heuristic (no way to a goal).
+  void update(std::uint32_t v) {
+    if (v == graph_.start_node()) return;
+    double best = kInf;
+    std::uint32_t best_parent = kNone;
+    std::uint64_t best_edge = 0;
+    if (graph_.heuristic(v) < kInf && !graph_.known_invalid_node(v)) {
+      graph_.for_each_edge(v, [&](std::uint32_t w, double cost, std::uint64_t edge) {
+        if (graph_.is_goal(w)) return;  // goals are sinks: a path ends at its first goal node
+        const double candidate = g_[w] + cost;
+        if (candidate < best || (candidate == best && candidate < kInf && w < best_parent)) {
+          best = candidate;
+          best_parent = w;
+          best_edge = edge;
+        }
+      });
+    }
+    rhs_[v] = best;
+    parent_[v] = best_parent;
+    parent_edge_[v] = best_edge;
+    push(v);
+  }
+
+  void expand(std::uint32_t u) {
+    if (g_[u] > rhs_[u]) {
+      if (!graph_.node_valid(u, ws_)) {  // first time this node is reached: its validity decides
+        ++result_.invalid_nodes;
+        rhs_[u] = kInf;
+        parent_[u] = kNone;
+        return;
+      }
+      ++result_.nodes_expanded;
+      set_g(u, rhs_[u]);
+      if (graph_.is_goal(u)) return;
+      const double gu = g_[u];
+      graph_.for_each_edge(u, [&](std::uint32_t v, double cost, std::uint64_t edge) {
+        if (v == graph_.start_node()) return;
+        const double candidate = gu + cost;
+        if (candidate < rhs_[v] && graph_.heuristic(v) < kInf) {
+          rhs_[v] = candidate;
+          parent_[v] = u;
+          parent_edge_[v] = edge;
+          push(v);
+        }
+      });
+    } else {
+      ++result_.nodes_expanded;
+      set_g(u, kInf);
+      update(u);
+      if (graph_.is_goal(u)) return;
+      graph_.for_each_edge(u, [&](std::uint32_t v, double, std::uint64_t) {
+        if (parent_[v] == u) update(v);
+      });
+    }
+  }
+  static constexpr Key kNoKey{-1.0, -1.0};
+  QueryGraph& graph_;
+  DomainWorkspace& ws_;
+  RmrQueryResult& result_;
+  std::vector<double> g_, rhs_;
+  std::vector<std::uint32_t> parent_;
+  std::vector<std::uint64_t> parent_edge_;
+  std::priority_queue<Entry, std::vector<Entry>, Later> open_;
+  std::set<std::pair<double, std::uint32_t>> goals_;  // goal nodes with finite g, cheapest first
+};
+
+std::vector<std::uint32_t> search_lazy_path(QueryGraph& graph, DomainWorkspace& ws,
+                                            const Termination& termination, RmrQueryResult& result) {
+  IncrementalSearch search(graph, ws, result);
+  while (true) {
+    if (termination.should_stop({})) {
+      result.stopped = true;
+      return {};
+    }
+    ++result.lazy_iterations;
+    std::vector<std::uint32_t> path = search.shortest_path(termination);
+    if (path.empty()) return path;
+    bool valid = true;
+    for (std::size_t i = 1; i < path.size(); ++i) {
+      if (!graph.check(search.parent_edge(path[i]), path[i - 1], path[i], ws)) {
+        valid = false;
+        ++result.invalid_edges;
+      }
+    }
+    for (const auto& [a, b] : graph.take_invalidated()) search.removed(a, b);
+    if (valid) return path;
+  }
+}
+
+// Lazy checking at expansion (lazy A*): the open list holds edges, not
+// nodes; an edge is checked when the node it reaches is popped, and only
+// then is the node closed. With a consistent heuristic the first goal popped
+// is optimal over the valid roadmap, as with search_lazy_path, but in one
+// search: no edge is checked twice and no search is repeated after an
+// invalid edge. Entries over unknown edges are all kept (the cheapest may
+// turn out invalid); those over known-valid edges prune dominated ones.
+std::vector<std::uint32_t> search_lazy_expansion(QueryGraph& graph, DomainWorkspace& ws,
+                                                 const Termination& termination, RmrQueryResult& result) {
+  struct Entry {
+    double f, g;
+    std::uint32_t node, from;
+    std::uint64_t edge;
+  };
+  // Min f; among equal f the deeper entry first, then ids, so the order
+  // (and the plan) is the same on every run.
+  auto later = [](const Entry& a, const Entry& b) {
+    if (a.f != b.f) return a.f > b.f;
+    if (a.g != b.g) return a.g < b.g;
+    if (a.node != b.node) return a.node > b.node;
+    return a.from > b.from;
+  };
+  std::priority_queue<Entry, std::vector<Entry>, decltype(later)> open(later);
+  const std::uint32_t count = graph.node_count();
+  std::vector<std::uint32_t> parent(count, kNone);
+  std::vector<bool> closed(count, false);
+  std::vector<double> best_known(count, kInf);  // cheapest g over an edge known valid
+  result.lazy_iterations = 1;
+  const std::uint32_t s = graph.start_node();
+  if (graph.heuristic(s) < kInf) open.push({graph.heuristic(s), 0.0, s, kNone, 0});
+  std::uint32_t goal = kNone;
+  for (std::size_t pops = 0; !open.empty(); ++pops) {
+    if ((pops & 255) == 0 && termination.should_stop({})) {
+      result.stopped = true;
+      return {};
+    }
+    const Entry e = open.top();
+    open.pop();
+    if (closed[e.node] || e.g > best_known[e.node]) continue;
+    if (e.from != kNone) {
+      if (!graph.node_valid(e.node, ws)) {
+        ++result.invalid_nodes;
+        closed[e.node] = true;  // never usable in this contact
+        continue;
+      }
+      if (!graph.check(e.edge, e.from, e.node, ws)) {
+        ++result.invalid_edges;
+        continue;
+      }
+    }
+    closed[e.node] = true;
+    parent[e.node] = e.from;
+    ++result.nodes_expanded;
+    if (graph.is_goal(e.node)) {
+      goal = e.node;
+      break;
+    }
+    const std::uint32_t u = e.node;
+    const double gu = e.g;
+    graph.for_each_edge(u, [&](std::uint32_t v, double cost, std::uint64_t edge) {
+      if (closed[v]) return;
+      const double candidate = gu + cost;
+      if (candidate >= best_known[v]) return;
+      const double h = graph.heuristic(v);
+      if (h == kInf) return;
+      if (graph.known_valid(edge)) best_known[v] = candidate;
+      open.push({candidate + h, candidate, v, u, edge});
+    });
+  }
+  graph.take_invalidated();  // this search reads statuses as it goes
+  std::vector<std::uint32_t> path;
+  if (goal == kNone) return path;
+  for (std::uint32_t v = goal; v != kNone; v = parent[v]) path.push_back(v);
+  std::reverse(path.begin(), path.end());
+  return path;
+}
 
 }  // namespace
 
@@ -730,65 +1098,10 @@ RmrQueryResult rmr_query(Roadmap& roadmap, const ManipulationDomain& domain, con
     return result;
   }
 
-  const std::uint32_t count = graph.node_count();
-  std::vector<double> g(count);
-  std::vector<std::uint32_t> parent(count);
-  std::vector<std::uint64_t> parent_edge(count);
-  using Entry = std::pair<double, std::uint32_t>;
-  std::vector<std::uint32_t> path;
-  std::vector<std::uint64_t> path_edges;
-  while (true) {
-    if (termination.should_stop({})) {
-      result.stopped = true;
-      break;
-    }
-    ++result.lazy_iterations;
-    // A* with the consistent heuristic of QueryGraph::heuristic.
-    std::fill(g.begin(), g.end(), kInf);
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
-    const std::uint32_t s = graph.start_node();
-    g[s] = 0.0;
-    parent[s] = kNone;
-    if (graph.heuristic(s) < kInf) open.emplace(graph.heuristic(s), s);
-    std::uint32_t goal = kNone;
-    while (!open.empty()) {
-      const double f = open.top().first;
-      const std::uint32_t u = open.top().second;  // a plain variable: clang 14 cannot capture bindings
-      open.pop();
-      if (f > g[u] + graph.heuristic(u) + 1e-12) continue;  // stale entry
-      if (!graph.node_valid(u, ws)) {
-        ++result.invalid_nodes;
-        continue;
-      }
-      ++result.nodes_expanded;
-      if (graph.is_goal(u)) {
-        goal = u;
-        break;
-      }
-      graph.for_each_edge(u, [&](std::uint32_t v, double cost, std::uint64_t edge) {
-        const double candidate = g[u] + cost;
-        if (candidate < g[v] && graph.heuristic(v) < kInf) {
-          g[v] = candidate;
-          parent[v] = u;
-          parent_edge[v] = edge;
-          open.emplace(candidate + graph.heuristic(v), v);
-        }
-      });
-    }
-    if (goal == kNone) break;  // no path in the roadmap
-    path.clear();
-    path_edges.clear();
-    for (std::uint32_t v = goal; v != kNone; v = parent[v]) path.push_back(v);
-    std::reverse(path.begin(), path.end());
-    // Lazy collision checking: every edge of the path; drop the invalid ones.
-    bool valid = true;
-    for (std::size_t i = 1; i < path.size(); ++i) {
-      if (!graph.check(parent_edge[path[i]], path[i - 1], path[i], ws)) {
-        valid = false;
-        ++result.invalid_edges;
-      }
-    }
-    if (!valid) continue;
+  const std::vector<std::uint32_t> path = settings.lazy_check == LazyCheck::kPath
+                                              ? search_lazy_path(graph, ws, termination, result)
+                                              : search_lazy_expansion(graph, ws, termination, result);
+  if (!path.empty()) {
     // Build the plan: one segment per constant contact.
     const Scene& scene = domain.scene();
     Plan plan = make_plan(scene, "rmr-star", rng.seed());
@@ -819,7 +1132,6 @@ RmrQueryResult rmr_query(Roadmap& roadmap, const ManipulationDomain& domain, con
     plan.cost = cost;
     result.cost = cost;
     result.plan = std::move(plan);
-    break;
   }
   result.collision_checks = CollisionChecker::checks(*ws.collision);
   return result;
@@ -848,6 +1160,12 @@ std::unique_ptr<Planner> RmrStarPlanner::from_params(const PlannerParams& params
       static_cast<int>(reader.integer("shortcut_attempts", s.shortcut_attempts, 1, 1000000));
   s.save_roadmap = reader.text("save_roadmap", "");
   s.load_roadmap = reader.text("load_roadmap", "");
+  const std::string lazy = reader.text("lazy_check", "path");
+  if (lazy == "expansion") {
+    s.lazy_check = LazyCheck::kExpansion;
+  } else if (lazy != "path") {
+    throw InputError("--param", "lazy_check", "must be `path` or `expansion`, not `" + lazy + "`");
+  }
   reader.finish();
   return std::make_unique<RmrStarPlanner>(s);
 }

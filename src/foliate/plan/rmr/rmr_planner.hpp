@@ -5,9 +5,8 @@
 // contacts by up to N_t transitions per pair (randomized analytic IK); a
 // query builds the docking roadmap of the start contact, connects it with
 // up to N_t transitions per sampled contact, and searches the graph (A* with
-// an admissible transition-count heuristic) with lazy collision checking:
-// search as if valid, check the edges of the returned path, drop the invalid
-// ones, search again. The docking part is discarded after the query.
+// a consistent heuristic) with lazy collision checking (LazyCheck). The
+// docking part is discarded after the query.
 //
 // Construction is multi-threaded; every work item draws its own random
 // stream, so the roadmap is the same for any thread count.
@@ -20,6 +19,13 @@
 
 namespace foliate {
 
+/// How the query learns edge validity. Both check an edge only when the
+/// search needs it and return the same optimal cost over the valid roadmap.
+enum class LazyCheck {
+  kPath,       // the seed's: search as if valid, check the path, drop invalid edges, search again
+  kExpansion,  // lazy A*: check the edge into a node when the search pops it; one search
+};
+
 struct RmrSettings {
   RmrSizes sizes;               // seed's highest setting: N_c = 250, N_i = 2500, N_t = 25
   int threads = 0;              // construction threads; 0: one per hardware thread
@@ -28,6 +34,7 @@ struct RmrSettings {
   int shortcut_attempts = 100;  // random pairs per segment [1, 1e6]
   std::string save_roadmap;     // write the built roadmap here (binary)
   std::string load_roadmap;     // use this roadmap instead of building one
+  LazyCheck lazy_check = LazyCheck::kPath;
 };
 
 /// buildRoadmap(N_c, N_i, N_t); std::nullopt when `termination` stops it.
@@ -38,7 +45,7 @@ struct RmrQueryResult {
   std::optional<Plan> plan;  // raw (not shortcut)
   double cost = 0.0;
   long collision_checks = 0;
-  int lazy_iterations = 0;
+  int lazy_iterations = 0;  // searches run (1 with LazyCheck::kExpansion)
   int docking_transitions = 0;
   int invalid_edges = 0;
   long invalid_nodes = 0;  // shared-layer nodes found invalid in their contact
@@ -56,7 +63,7 @@ class RmrStarPlanner final : public Planner {
   explicit RmrStarPlanner(RmrSettings settings = {});
   /// Parameters: n_c, n_i, n_t, or n (N_c = 10n, N_i = 100n, N_t = n as in
   /// the seed's sweep); threads, k_scale, shortcut, shortcut_attempts,
-  /// save_roadmap, load_roadmap.
+  /// save_roadmap, load_roadmap, lazy_check (path | expansion).
   static std::unique_ptr<Planner> from_params(const PlannerParams& params);
 
   std::string name() const override { return "rmr-star"; }
