@@ -2,8 +2,11 @@
 # (N_c = 250, N_i = 2500, N_t = 25) against PTR (first solution, 30 s cap)
 # on the seven tasks of Table 3.1, 30 runs each. Every row records the cost
 # before (cost_raw) and after (cost) shortcutting, so one run gives both
-# columns of the table. RMR* builds its roadmap in every run (the seed's
-# roadmap + query); its phase times are stats.roadmap_time_s and
+# columns of the table. RMR* run k uses roadmap k (roadmap_seed: "{run}"),
+# built once and shared by the seven tasks through out/roadmaps/ (the
+# roadmap does not depend on the task: seed 3.2, "built once, answers many
+# queries"); about 200 MB each at this size. Its phase times are
+# stats.roadmap_build_time_s (construction, also when loaded) and
 # stats.query_time_s. Format: docs/benchmarks.md.
 #
 #   foliate bench bench/suites/ch3.yaml -o ch3.jsonl && foliate report ch3.jsonl -o docs/results/ch3/
@@ -20,8 +23,8 @@ cost:
 planners:
   - name: rmr-star
     type: rmr-star
-    description: "seed's highest setting, roadmap built per run, shortcut after the query"
-    params: {n_c: 250, n_i: 2500, n_t: 25, shortcut: true}
+    description: "seed's highest setting, roadmap k shared by run k of every task, shortcut after the query"
+    params: {n_c: 250, n_i: 2500, n_t: 25, shortcut: true, roadmap_seed: "{run}", roadmap_cache: out/roadmaps}
   - name: ptr
     type: ptr
     description: "first solution, shortcut; 30 s cap per run"
@@ -57,6 +60,6 @@ published:
   - {task: ch3-7, planner: rmr-star, metric: cost_raw, mean: 25.8, sem: 0.2, runs: 30, source: "Table 3.2"}
   - {task: ch3-7, planner: rmr-star, metric: cost, mean: 21.5, sem: 0.14, runs: 30, source: "Table 3.2", note: "with post-processing"}
 report:
-  metrics: [cost_raw, cost, planning_time_s, stats.roadmap_time_s, stats.query_time_s]
+  metrics: [cost_raw, cost, planning_time_s, stats.roadmap_build_time_s, stats.query_time_s]
   reference_planner: rmr-star
   normalize_metric: cost_raw

@@ -43,6 +43,21 @@ class Runner : public ::testing::Test {
   Suite suite_;
 };
 
+// `{run}` in a parameter value is the run's index: the same in every task,
+// so per-run state (a cached roadmap) can be shared across tasks.
+TEST_F(Runner, RunPlaceholderInParametersIsTheRunIndex) {
+  const Suite suite = load_suite_string(
+      "name: e\nscene: s.yaml\ntasks: [a, b]\nruns: 3\nplanners:\n  - {type: fake, params: {scale: "
+      "\"1{run}\"}}\n",
+      "e.yaml", registry_);
+  const auto records = run_benchmark(suite, plan_runs(suite, {}), env_, 1);
+  ASSERT_EQ(records.size(), 6u);
+  for (const RunRecord& r : records) {
+    EXPECT_EQ(r.params.at("scale"), "1" + std::to_string(r.run)) << r.task;
+    EXPECT_TRUE(r.success);
+  }
+}
+
 TEST_F(Runner, RecordsEveryRunWithItsFields) {
   const auto records = run({}, 1);
   ASSERT_EQ(records.size(), 5u + 5u + 5u + 5u + 5u);

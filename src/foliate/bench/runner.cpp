@@ -41,7 +41,8 @@ RunRecord execute_run(const Suite& suite, const RunSpec& spec, const Problem& pr
   r.planner = sp.name;
   r.planner_type = sp.type;
   r.planner_family = sp.family;
-  r.params = sp.params;
+  const PlannerParams params = params_for_run(sp.params, spec.run);
+  r.params = params;
   r.sweep = sp.sweep;
   r.run = spec.run;
   r.index = spec.index;
@@ -58,7 +59,7 @@ RunRecord execute_run(const Suite& suite, const RunSpec& spec, const Problem& pr
   const Termination termination = Termination::after_seconds(spec.budget_s) || Termination::on_flag(stop);
   Rng rng(spec.seed);
   try {
-    auto planner = env.registry->make(sp.type, sp.params);
+    auto planner = env.registry->make(sp.type, params);
     const Stopwatch watch;
     PlannerResult result = planner->solve(problem, termination, rng, observer);
     r.wall_time_s = watch.seconds();

@@ -236,7 +236,7 @@ class SuiteParser {
         if (!names.insert(planner.name).second)
           fail(entry, prefix + "name", "duplicate planner name '" + planner.name + "'");
         try {
-          (void)registry_.make(planner.type, planner.params);
+          (void)registry_.make(planner.type, params_for_run(planner.params, 0));
         } catch (const InputError& e) {
           fail(entry, prefix + "params", planner.name + ": " + e.field() + ": " + e.reason());
         }
@@ -434,6 +434,15 @@ nlohmann::json suite_to_json(const Suite& suite) {
                  {"normalize_metric", suite.report.normalize_metric},
                  {"at_times_s", suite.report.at_times_s}};
   return j;
+}
+
+PlannerParams params_for_run(const PlannerParams& params, int run) {
+  PlannerParams out = params;
+  for (auto& [key, value] : out) {
+    for (std::size_t at = value.find("{run}"); at != std::string::npos; at = value.find("{run}", at))
+      value.replace(at, 5, std::to_string(run));
+  }
+  return out;
 }
 
 std::uint64_t derive_seed(std::uint64_t base_seed, const std::string& suite, const std::string& task,

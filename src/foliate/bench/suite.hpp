@@ -85,6 +85,11 @@ Suite load_suite_string(const std::string& yaml_text, const std::string& source_
 /// The suite as JSON (what `foliate report` hands the report generator).
 nlohmann::json suite_to_json(const Suite& suite);
 
+/// The parameters of one run: `{run}` in a value becomes the run's index
+/// (the same in every task, so runs of different tasks can share per-run
+/// state such as RMR*'s roadmap_seed).
+PlannerParams params_for_run(const PlannerParams& params, int run);
+
 /// The seed of run `k` of `planner` on `task`: a fixed function of the base
 /// seed and the names, so filtering planners or tasks and sharding never
 /// change a run's seed.

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <numbers>
 #include <queue>
@@ -1160,6 +1162,12 @@ std::unique_ptr<Planner> RmrStarPlanner::from_params(const PlannerParams& params
       static_cast<int>(reader.integer("shortcut_attempts", s.shortcut_attempts, 1, 1000000));
   s.save_roadmap = reader.text("save_roadmap", "");
   s.load_roadmap = reader.text("load_roadmap", "");
+  s.roadmap_cache = reader.text("roadmap_cache", "");
+  if (reader.has("roadmap_seed"))
+    s.roadmap_seed = static_cast<std::uint64_t>(
+        reader.integer("roadmap_seed", 0, 0, std::numeric_limits<std::int64_t>::max()));
+  if (!s.roadmap_cache.empty() && (!s.load_roadmap.empty() || !s.save_roadmap.empty()))
+    throw InputError("--param", "roadmap_cache", "give either roadmap_cache or load_roadmap/save_roadmap");
   const std::string lazy = reader.text("lazy_check", "path");
   if (lazy == "expansion") {
     s.lazy_check = LazyCheck::kExpansion;
@@ -1187,14 +1195,29 @@ PlannerResult RmrStarPlanner::solve(const Problem& problem, const Termination& t
   const ManipulationDomain domain(problem);
   Roadmap roadmap;
   double roadmap_time = 0.0;
-  if (!settings_.load_roadmap.empty()) {
+  std::string load_path = settings_.load_roadmap;
+  std::string save_path = settings_.save_roadmap;
+  Rng roadmap_rng = settings_.roadmap_seed ? Rng(*settings_.roadmap_seed) : rng;
+  if (!settings_.roadmap_cache.empty()) {
+    char name[160];
+    std::snprintf(name, sizeof name, "/rmr-%.16s-%dx%dx%d-k%g-s%llu.bin", problem.scene->hash.c_str(),
+                  settings_.sizes.n_c, settings_.sizes.n_i, settings_.sizes.n_t, settings_.k_scale,
+                  static_cast<unsigned long long>(roadmap_rng.seed()));
+    const std::string path = settings_.roadmap_cache + name;
+    (std::filesystem::exists(path) ? load_path : save_path) = path;
+  }
+  if (!load_path.empty()) {
     const Stopwatch load_clock;
-    roadmap = load_roadmap(settings_.load_roadmap, problem.scene->hash);
+    roadmap = load_roadmap(load_path, problem.scene->hash);
+    if (!settings_.roadmap_cache.empty() &&
+        (roadmap.sizes.n_c != settings_.sizes.n_c || roadmap.sizes.n_i != settings_.sizes.n_i ||
+         roadmap.sizes.n_t != settings_.sizes.n_t || roadmap.seed != roadmap_rng.seed()))
+      throw InputError(load_path, "sizes", "the cached roadmap was built with other sizes or another seed");
     roadmap_time = load_clock.seconds();
     result.stats["roadmap_loaded"] = true;
     result.stats["roadmap_load_time_s"] = roadmap_time;
   } else {
-    auto built = build_rmr_roadmap(domain, settings_, rng, termination);
+    auto built = build_rmr_roadmap(domain, settings_, roadmap_rng, termination);
     roadmap_time = clock.seconds();
     if (!built) {
       result.status = PlanStatus::kTimeout;
@@ -1204,7 +1227,15 @@ PlannerResult RmrStarPlanner::solve(const Problem& problem, const Termination& t
       return result;
     }
     roadmap = std::move(*built);
-    if (!settings_.save_roadmap.empty()) save_roadmap(roadmap, settings_.save_roadmap);
+    if (!save_path.empty()) {
+      // Written under a temporary name and renamed: runs in parallel may
+      // build the same cached roadmap, and a reader never sees half a file.
+      const auto folder = std::filesystem::path(save_path).parent_path();
+      if (!folder.empty()) std::filesystem::create_directories(folder);
+      const std::string partial = save_path + ".part" + std::to_string(roadmap_rng.seed() ^ rng.seed());
+      save_roadmap(roadmap, partial);
+      std::filesystem::rename(partial, save_path);
+    }
   }
   const Stopwatch query_clock;
   Rng query_rng = rng.stream(kShortcutStream + 1);
@@ -1213,6 +1244,8 @@ PlannerResult RmrStarPlanner::solve(const Problem& problem, const Termination& t
 
   auto& st = result.stats;
   st["roadmap_time_s"] = roadmap_time;
+  st["roadmap_build_time_s"] = roadmap.build_time_s;  // also for a loaded roadmap: when it was built
+  st["roadmap_seed"] = roadmap.seed;
   st["roadmap_nodes_time_s"] = roadmap.build_nodes_time_s;
   st["roadmap_edges_time_s"] = roadmap.build_edges_time_s;
   st["roadmap_transitions_time_s"] = roadmap.build_transitions_time_s;

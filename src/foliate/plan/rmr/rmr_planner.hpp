@@ -34,6 +34,11 @@ struct RmrSettings {
   int shortcut_attempts = 100;  // random pairs per segment [1, 1e6]
   std::string save_roadmap;     // write the built roadmap here (binary)
   std::string load_roadmap;     // use this roadmap instead of building one
+  /// A folder of roadmaps keyed by scene, sizes, k_scale and roadmap seed:
+  /// load the matching one, or build it and store it there. Runs of
+  /// different tasks that name the same roadmap_seed share one roadmap.
+  std::string roadmap_cache;
+  std::optional<std::uint64_t> roadmap_seed;  // the roadmap's random stream; default: the run's seed
   LazyCheck lazy_check = LazyCheck::kPath;
 };
 
@@ -63,7 +68,8 @@ class RmrStarPlanner final : public Planner {
   explicit RmrStarPlanner(RmrSettings settings = {});
   /// Parameters: n_c, n_i, n_t, or n (N_c = 10n, N_i = 100n, N_t = n as in
   /// the seed's sweep); threads, k_scale, shortcut, shortcut_attempts,
-  /// save_roadmap, load_roadmap, lazy_check (path | expansion).
+  /// save_roadmap, load_roadmap, roadmap_cache, roadmap_seed, lazy_check
+  /// (path | expansion).
   static std::unique_ptr<Planner> from_params(const PlannerParams& params);
 
   std::string name() const override { return "rmr-star"; }
