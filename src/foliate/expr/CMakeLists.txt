@@ -1,0 +1,1 @@
+foliate_module(expr DEPS foliate::scene)
