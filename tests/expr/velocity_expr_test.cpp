@@ -36,6 +36,9 @@ TEST(VelocityExpressions, DerivativesMatchDifferences) {
       {"twist of a moving frame", g.twist(shuttle).node},
       {"relative twist", g.relative_twist(shuttle, right).node},
       {"relative twist (object)", g.relative_twist(right, cube).node},
+      {"relative twist in a third frame", g.relative_twist(plate, cube, left).node},
+      {"rotate twist", g.rotate(shuttle, g.twist(right)).node},
+      {"rotate_inverse twist", g.rotate_inverse(left, g.twist(cube)).node},
       {"linear", lin.node},
       {"angular", ang.node},
       {"add", g.add(lin, ang).node},
@@ -80,6 +83,21 @@ TEST(VelocityExpressions, ValuesAreTheVelocitiesOfPositionExpressions) {
   EXPECT_LT((v.head<3>() - (b.translation() - a.translation()) / (2 * h)).norm(), 1e-7);
   EXPECT_LT((v.tail<3>() - testing::rotation_log(b.linear() * a.linear().transpose()) / (2 * h)).norm(),
             1e-7);
+}
+
+TEST(VelocityExpressions, RelativeTwistInAThirdFrame) {
+  const Scene& scene = dual_scene();
+  ExpressionGraph g(scene);
+  const FrameExpr a = g.moving_frame(2), b = g.gripper_frame(0), c = g.link_frame(5);
+  const TwistExpr in_a = g.relative_twist(a, b), in_c = g.relative_twist(a, b, c);
+  Rng rng(12);
+  const testing::TestState s = random_state(scene, rng, "holding");
+  Probe p(g, {in_a.node, in_c.node, a.node, c.node}, s.attachments);
+  p.at(s.q, s.dq, s.t);
+  const Mat3 r = p.frame(c.node).linear().transpose() * p.frame(a.node).linear();
+  const Vec6 va = p.evaluator().value(p.data(), in_a), vc = p.evaluator().value(p.data(), in_c);
+  EXPECT_TRUE(vc.head<3>().isApprox(r * va.head<3>(), 1e-12));
+  EXPECT_TRUE(vc.tail<3>().isApprox(r * va.tail<3>(), 1e-12));
 }
 
 TEST(VelocityExpressions, RigidlyAttachedFramesHaveZeroRelativeTwist) {

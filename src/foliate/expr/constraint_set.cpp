@@ -1,6 +1,7 @@
 #include "foliate/expr/constraint_set.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <utility>
@@ -37,6 +38,28 @@ std::vector<int> lazy_nodes(const std::vector<Constraint>& constraints) {
     for (const auto& s : c.distance_rows()->shapes) nodes.push_back(s.frame_node);
   }
   return nodes;
+}
+
+// Exact distance from a world point to a shape at T_world_shape (<= 0 inside).
+double point_distance(const CollisionShape& s, const Iso3& pose, const Vec3& point) {
+  const Vec3 x = pose.linear().transpose() * (point - pose.translation());
+  switch (s.type) {
+    case ShapeType::kSphere:
+      return x.norm() - s.radius;
+    case ShapeType::kCapsule: {
+      const double z = std::clamp(x.z(), -0.5 * s.length, 0.5 * s.length);
+      return Vec3(x.x(), x.y(), x.z() - z).norm() - s.radius;
+    }
+    case ShapeType::kBox: {
+      const Vec3 q = x.cwiseAbs() - s.half_extents;
+      return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+    }
+    case ShapeType::kCylinder: {
+      const Eigen::Vector2d d(std::hypot(x.x(), x.y()) - s.radius, std::abs(x.z()) - 0.5 * s.length);
+      return d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
+    }
+  }
+  return 0.0;
 }
 
 }  // namespace
@@ -139,7 +162,7 @@ std::string ConstraintSet::row_name(const RowInfo& info) const {
 ConstraintData::ConstraintData(const ConstraintSet& set)
     : state(set.graph().scene()),
       expressions(set.evaluator()),
-      centers_(static_cast<std::size_t>(set.shape_count_), Vec3::Zero()),
+      shape_poses_(static_cast<std::size_t>(set.shape_count_), Iso3::Identity()),
       row_(static_cast<std::size_t>(set.evaluator().columns()), 0.0),
       owner_(&set) {
   const int n = set.max_rows();
@@ -219,8 +242,8 @@ void evaluate(const ConstraintSet& set, const KinematicState& state, ConstraintD
     if (!dist) continue;
     const std::vector<ConstraintSet::ShapeInfo>& shapes = set.shapes_[ci];
     for (const auto& s : shapes) {
-      const Iso3& pose = ev.leaf_pose(state, data.expressions, s.slot);
-      data.centers_[static_cast<std::size_t>(s.center)] = pose * s.geometry.origin.translation();
+      data.shape_poses_[static_cast<std::size_t>(s.pose)] =
+          ev.leaf_pose(state, data.expressions, s.slot) * s.geometry.origin;
     }
     const double activation = dist->activation;
     for (std::size_t pi = 0; pi < dist->pairs.size(); ++pi) {
@@ -230,10 +253,13 @@ void evaluate(const ConstraintSet& set, const KinematicState& state, ConstraintD
       if (!moves(sa) && !moves(sb)) continue;
       if (held_touch(sa, sb) || held_touch(sb, sa)) continue;
       ++out.distance_pairs;
+      const Iso3& pa = data.shape_poses_[static_cast<std::size_t>(sa.pose)];
+      const Iso3& pb = data.shape_poses_[static_cast<std::size_t>(sb.pose)];
       const double reach = sa.radius + sb.radius + activation;
-      if ((data.centers_[static_cast<std::size_t>(sa.center)] -
-           data.centers_[static_cast<std::size_t>(sb.center)])
-              .squaredNorm() > reach * reach) {
+      if ((pa.translation() - pb.translation()).squaredNorm() > reach * reach) continue;
+      // Shape b lies within its sphere: dist(a, b) >= dist(a, centre_b) - radius_b.
+      if (point_distance(sa.geometry, pa, pb.translation()) - sb.radius >= activation ||
+          point_distance(sb.geometry, pb, pa.translation()) - sa.radius >= activation) {
         continue;
       }
       ++out.distance_narrow;

@@ -5,8 +5,11 @@
 // ∂g/∂t, the velocity ġ = J q̇ + ∂g/∂t and the bias b with g̈ = J q̈ + b;
 // for velocity rows the value v, M = ∂v/∂q̇ (in `jacobian`) and the bias b
 // with v̇ = M q̈ + b; and every row's bounds. Distance rows are culled by
-// bounding spheres and the activation distance, so far pairs give no row
-// and cost one sphere test.
+// two exact lower bounds on the pair's distance, compared with the
+// activation distance: bounding spheres, then the distance from each
+// shape's bounding-sphere centre to the other shape minus that sphere's
+// radius (a few ns; it culls the long boxes of floors and tables, whose
+// spheres are large). Far pairs give no row and cost one sphere test.
 //
 //   ConstraintSet set(graph, {limits, collision, grasp}, controllable, mode);
 //   ConstraintData data(set);            // once per thread
@@ -47,7 +50,7 @@ struct ConstraintRows {
   std::vector<RowInfo> info;
   // Distance statistics of the evaluation.
   int distance_pairs = 0;   // pairs left by the attachment rules (tested against bounding spheres)
-  int distance_narrow = 0;  // pairs whose signed distance was computed
+  int distance_narrow = 0;  // pairs whose signed distance was computed (passed both bounds)
   int distance_rows = 0;    // rows produced
 };
 
@@ -87,7 +90,7 @@ class ConstraintSet {
     int body;  // link, obstacle or object index
     CollisionShape geometry;
     double radius;
-    int center;  // index into ConstraintData's shape centres
+    int pose;  // index into ConstraintData's shape poses
   };
 
   const ExpressionGraph& graph_;
@@ -113,8 +116,8 @@ class ConstraintData {
 
  private:
   friend void evaluate(const ConstraintSet&, const KinematicState&, ConstraintData&);
-  std::vector<Vec3> centers_;  // world centre of every distance shape
-  std::vector<double> row_;    // one derivative row (dof + 3), scratch
+  std::vector<Iso3> shape_poses_;  // T_world_shape of every distance shape
+  std::vector<double> row_;        // one derivative row (dof + 3), scratch
   const ConstraintSet* owner_;
 };
 

@@ -563,17 +563,21 @@ void ExpressionEvaluator::evaluate_node(const KinematicState& state, ExpressionD
     case ExprOp::kRateRotateInverse: {
       const Iso3& f = in_frame(0);
       const double* F = in_block(0);
-      const double* W = in_block(1);
-      const CRows3 Win(W, 3, cols);
-      Rows3 Y(y, 3, cols);
       const Vec3 w = col3(F + 3 * cols, cols, vc);
-      const Vec3 val = col3(W, cols, vc);
-      if (n.op == ExprOp::kRateRotate) {
-        Y.noalias() = f.linear() * Win;
-        add_col3(y, cols, bc, w.cross(f.linear() * val));
-      } else {
-        Y.noalias() = f.linear().transpose() * Win;
-        add_col3(y, cols, bc, -(f.linear().transpose() * w.cross(val)));
+      // A vector rate, or both halves of a twist.
+      for (int half = 0; half < m; half += 3) {
+        const double* W = in_block(1) + half * cols;
+        double* yh = y + half * cols;
+        const CRows3 Win(W, 3, cols);
+        Rows3 Y(yh, 3, cols);
+        const Vec3 val = col3(W, cols, vc);
+        if (n.op == ExprOp::kRateRotate) {
+          Y.noalias() = f.linear() * Win;
+          add_col3(yh, cols, bc, w.cross(f.linear() * val));
+        } else {
+          Y.noalias() = f.linear().transpose() * Win;
+          add_col3(yh, cols, bc, -(f.linear().transpose() * w.cross(val)));
+        }
       }
       return;
     }

@@ -481,6 +481,14 @@ VectorRateExpr ExpressionGraph::rotate_inverse(FrameExpr f, VectorRateExpr w) {
   return {add_node(
       op_node(ExprOp::kRateRotateInverse, kV, true, checked(f.node, kF, false), checked(w.node, kV, true)))};
 }
+TwistExpr ExpressionGraph::rotate(FrameExpr f, TwistExpr w) {
+  return {add_node(
+      op_node(ExprOp::kRateRotate, kF, true, checked(f.node, kF, false), checked(w.node, kF, true)))};
+}
+TwistExpr ExpressionGraph::rotate_inverse(FrameExpr f, TwistExpr w) {
+  return {add_node(
+      op_node(ExprOp::kRateRotateInverse, kF, true, checked(f.node, kF, false), checked(w.node, kF, true)))};
+}
 ScalarRateExpr ExpressionGraph::dot(VectorExpr u, VectorRateExpr w) {
   return {
       add_node(op_node(ExprOp::kRateDot, kS, true, checked(u.node, kV, false), checked(w.node, kV, true)))};

@@ -107,7 +107,7 @@ enum class ExprOp : unsigned char {
   kCompose,  // T_a T_b
   kInverse,  // T⁻¹
   // velocity level, mixed with position-level inputs
-  kRateRotate,         // R(F) w
+  kRateRotate,         // R(F) w (a vector rate, or both halves of a twist)
   kRateRotateInverse,  // R(F)ᵀ w
   kRateDot,            // u · w (u position level)
   kRateCross,          // u × w (u position level)
@@ -269,6 +269,10 @@ class ExpressionGraph {
   /// Twist of b relative to a, expressed in a: the velocity of T_a⁻¹ T_b.
   /// Zero exactly when b is at rest in a.
   TwistExpr relative_twist(FrameExpr a, FrameExpr b) { return twist(relative(a, b)); }
+  /// The same twist expressed in frame c: both halves turned by R_cᵀ R_a.
+  TwistExpr relative_twist(FrameExpr a, FrameExpr b, FrameExpr c) {
+    return rotate_inverse(c, rotate(a, relative_twist(a, b)));
+  }
   VectorRateExpr linear(TwistExpr t);
   VectorRateExpr angular(TwistExpr t);
   ScalarRateExpr add(ScalarRateExpr a, ScalarRateExpr b);
@@ -282,6 +286,9 @@ class ExpressionGraph {
   VectorRateExpr rotate(FrameExpr f, VectorRateExpr w);
   /// Rᵀ w: a rate given in the reference frame, expressed in f.
   VectorRateExpr rotate_inverse(FrameExpr f, VectorRateExpr w);
+  /// Both halves of a twist turned by R (R w) or Rᵀ (Rᵀ w).
+  TwistExpr rotate(FrameExpr f, TwistExpr w);
+  TwistExpr rotate_inverse(FrameExpr f, TwistExpr w);
   ScalarRateExpr dot(VectorExpr u, VectorRateExpr w);
   VectorRateExpr cross(VectorExpr u, VectorRateExpr w);
 
