@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "control/ipopt_reference.hpp"
 #include "control/qp_test_support.hpp"
@@ -54,7 +55,10 @@ TEST(DenseQp, BoxWithDiagonalHessianIsClampedStep) {
 
 // The reference check of issue 5: >= 1000 random feasible QPs of mixed sizes
 // against Ipopt, objective and solution to 1e-6, and our own KKT check.
+// Ipopt gets them in batches of kIpoptBatch (one separable QP each, see
+// ipopt_reference.hpp).
 TEST(DenseQp, MatchesIpoptOnRandomFeasibleQps) {
+  constexpr int kIpoptBatch = 20;
   testing::IpoptQpReference ipopt;
   DenseQpSolver solver;
   QpResult r;
@@ -65,35 +69,50 @@ TEST(DenseQp, MatchesIpoptOnRandomFeasibleQps) {
   int active_total = 0;
   double max_x_error = 0.0;
   double max_objective_error = 0.0;
-  for (int k = 0; k < count; ++k) {
-    Rng stream = rng.stream(static_cast<std::uint64_t>(k));
-    // Mostly small (Ipopt's time dominates the test), some at full size.
-    const bool large = stream.uniform() < 0.05;
-    const int n = large ? 20 + static_cast<int>(stream.below(21)) : 1 + static_cast<int>(stream.below(12));
-    const int m =
-        large ? n + static_cast<int>(stream.below(201 - n)) : static_cast<int>(stream.below(3 * n + 1));
-    const testing::RandomQp qp = testing::random_feasible_qp(stream, n, m);
-    ASSERT_EQ(solver.solve(qp.problem, r), QpStatus::kOptimal)
-        << "problem " << k << " (" << n << "x" << m << "): " << r.reason();
-    ASSERT_TRUE(satisfies_kkt(qp.problem, r)) << "problem " << k << " (" << n << "x" << m << ")";
-    active_total += r.active;
-    const testing::IpoptQpSolution ref = ipopt.solve(qp.problem);
-    if (!ref.solved) {
-      ++ipopt_failures;
-      continue;
+  for (int first = 0; first < count; first += kIpoptBatch) {
+    std::vector<testing::RandomQp> batch;
+    std::vector<QpResult> ours;
+    for (int k = first; k < std::min(count, first + kIpoptBatch); ++k) {
+      Rng stream = rng.stream(static_cast<std::uint64_t>(k));
+      // Mostly small (Ipopt's time dominates the test), some at full size.
+      const bool large = stream.uniform() < 0.05;
+      const int n = large ? 20 + static_cast<int>(stream.below(21)) : 1 + static_cast<int>(stream.below(12));
+      const int m =
+          large ? n + static_cast<int>(stream.below(201 - n)) : static_cast<int>(stream.below(3 * n + 1));
+      batch.push_back(testing::random_feasible_qp(stream, n, m));
+      ASSERT_EQ(solver.solve(batch.back().problem, r), QpStatus::kOptimal)
+          << "problem " << k << " (" << n << "x" << m << "): " << r.reason();
+      ASSERT_TRUE(satisfies_kkt(batch.back().problem, r)) << "problem " << k << " (" << n << "x" << m << ")";
+      active_total += r.active;
+      ours.push_back(r);
     }
-    ++compared;
-    const double x_scale = std::max(1.0, ref.x.lpNorm<Eigen::Infinity>());
-    max_x_error = std::max(max_x_error, (r.x - ref.x).lpNorm<Eigen::Infinity>() / x_scale);
-    max_objective_error = std::max(
-        max_objective_error, std::abs(r.objective - ref.objective) / std::max(1.0, std::abs(ref.objective)));
-    EXPECT_LE((r.x - ref.x).lpNorm<Eigen::Infinity>(), 1e-6 * x_scale)
-        << "problem " << k << " (" << n << "x" << m << ")";
-    EXPECT_LE(std::abs(r.objective - ref.objective), 1e-6 * std::max(1.0, std::abs(ref.objective)))
-        << "problem " << k << " (" << n << "x" << m << ")";
+    std::vector<const QpProblem*> problems;
+    for (const testing::RandomQp& qp : batch) problems.push_back(&qp.problem);
+    const std::vector<testing::IpoptQpSolution> refs = ipopt.solve_batch(problems);
+    for (std::size_t b = 0; b < batch.size(); ++b) {
+      const int k = first + static_cast<int>(b);
+      const testing::IpoptQpSolution& ref = refs[b];
+      if (!ref.solved) {
+        ++ipopt_failures;
+        continue;
+      }
+      ++compared;
+      const QpProblem& p = batch[b].problem;
+      const double x_scale = std::max(1.0, ref.x.lpNorm<Eigen::Infinity>());
+      const double x_error = (ours[b].x - ref.x).lpNorm<Eigen::Infinity>() / x_scale;
+      const double objective_error =
+          std::abs(ours[b].objective - ref.objective) / std::max(1.0, std::abs(ref.objective));
+      max_x_error = std::max(max_x_error, x_error);
+      max_objective_error = std::max(max_objective_error, objective_error);
+      EXPECT_LE(x_error, 1e-6) << "problem " << k << " (" << p.variables() << "x" << p.rows() << ")";
+      EXPECT_LE(objective_error, 1e-6) << "problem " << k << " (" << p.variables() << "x" << p.rows() << ")";
+    }
   }
-  std::printf("%d QPs, %d compared with Ipopt: max |x - x_ipopt| %.2e, max |f - f_ipopt| %.2e (relative)\n",
-              count, compared, max_x_error, max_objective_error);
+  std::printf(
+      "%d QPs, %d compared with Ipopt (%d Ipopt runs, at most %d iterations): max |x - x_ipopt| %.2e, max |f "
+      "- "
+      "f_ipopt| %.2e (relative)\n",
+      count, compared, ipopt.runs(), ipopt.max_iterations(), max_x_error, max_objective_error);
   // Ipopt is the reference: it has to have solved (nearly) all of them.
   EXPECT_LE(ipopt_failures, count / 100);
   EXPECT_GE(compared, count - count / 100);

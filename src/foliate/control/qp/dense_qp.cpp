@@ -281,6 +281,13 @@ bool DenseQpSolver::add_active(int k, double sign, bool equality, double multipl
   if (!(outside > settings_.dependency_tolerance * d_.norm())) return false;
   for (int j = n_ - 1; j > q; --j) {
     if (d_[j] == 0.0) continue;
+    if (d_[j - 1] == 0.0) {
+      // The rotation is a swap: no arithmetic, and no fill-in of a J that
+      // is still sparse (a diagonal H with bounds added first).
+      std::swap(d_[j - 1], d_[j]);
+      J_.col(j - 1).swap(J_.col(j));
+      continue;
+    }
     const Givens G = make_givens(d_[j - 1], d_[j]);
     d_[j - 1] = G.h;
     d_[j] = 0.0;
@@ -419,6 +426,21 @@ QpStatus DenseQpSolver::solve(const QpProblem& problem, QpResult& result, const 
   };
   if (!prepare_bounds(problem, result) || !check_data(problem, result)) return fail_early();
   if (!(hints.hessian_unchanged && factor_valid_) && !factor_hessian(problem.H, result)) return fail_early();
+  if (n_ == 0) {
+    // No variables: every row is the number 0.
+    q_ = 0;
+    for (int i = 0; i < m_; ++i) {
+      if (lo_[i] > settings_.feasibility_tolerance * std::max(1.0, std::abs(lo_[i])) ||
+          hi_[i] < -settings_.feasibility_tolerance * std::max(1.0, std::abs(hi_[i]))) {
+        set_reason(result, "row %d of a problem without variables asks 0 to lie in [%g, %g]", i, lo_[i],
+                   hi_[i]);
+        finish(problem, result, QpStatus::kInfeasible);
+        return result.status;
+      }
+    }
+    finish(problem, result, QpStatus::kOptimal);
+    return result.status;
+  }
 
   // Start set: every equality, then (warm) the previous working set.
   J_ = J0_;
