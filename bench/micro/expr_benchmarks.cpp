@@ -5,7 +5,7 @@
 // near pairs only) and a grasp of the can by the left hand (5-DOF family:
 // 5 position rows and 6 velocity rows). States: a pool of configurations
 // around the `home` pose (±0.3 rad), velocities in ±0.5 rad/s, the cube and
-// the can resting. Figures: docs/constraints.md.
+// the can resting, t advancing at 200 Hz. Figures: docs/constraints.md.
 //
 //   BM_expr_dual_arm_cycle        kinematic state + every row (the cycle)
 //   BM_expr_dual_arm_kinematics   compute_kinematic_state only
@@ -54,6 +54,7 @@ struct DualArmRows {
       q = q.cwiseMax(scene.model.lower_limits()).cwiseMin(scene.model.upper_limits());
       qs.push_back(q);
       dqs.push_back(dq);
+      ts.push_back(0.005 * i);  // 200 Hz
     }
   }
   Scene scene;
@@ -65,6 +66,7 @@ struct DualArmRows {
   Constraint collision{"collision", graph};
   Constraint grasp{"grasp", graph};
   std::vector<VecX> qs, dqs;
+  std::vector<double> ts;
 };
 
 DualArmRows& rows() {
@@ -89,16 +91,14 @@ void BM_expr_dual_arm_cycle(benchmark::State& state) {
   ConstraintData data(set);
   long total = 0, dist = 0, pairs = 0, narrow = 0;
   std::size_t k = 0;
-  double t = 0.0;
   for (auto _ : state) {
-    evaluate(set, r.qs[k], r.dqs[k], t, r.mode, data);
+    evaluate(set, r.qs[k], r.dqs[k], r.ts[k], r.mode, data);
     benchmark::DoNotOptimize(data.rows.bias.data());
     total += data.rows.count;
     dist += data.rows.distance_rows;
     pairs += data.rows.distance_pairs;
     narrow += data.rows.distance_narrow;
     k = (k + 1) % r.qs.size();
-    t += 0.005;
   }
   report(state, total, dist, pairs, narrow);
   state.counters["max_rows"] = set.max_rows();
@@ -110,7 +110,7 @@ void BM_expr_dual_arm_kinematics(benchmark::State& state) {
   KinematicState ks(r.scene);
   std::size_t k = 0;
   for (auto _ : state) {
-    compute_kinematic_state(r.scene, r.qs[k], r.dqs[k], 0.0, r.mode, ks);
+    compute_kinematic_state(r.scene, r.qs[k], r.dqs[k], r.ts[k], r.mode, ks);
     benchmark::DoNotOptimize(ks.link_bias_acceleration.data());
     k = (k + 1) % r.qs.size();
   }
@@ -123,7 +123,7 @@ void run_set(benchmark::State& state, const ConstraintSet& set) {
   std::vector<KinematicState> states;
   for (std::size_t i = 0; i < r.qs.size(); ++i) {
     states.emplace_back(r.scene);
-    compute_kinematic_state(r.scene, r.qs[i], r.dqs[i], 0.0, r.mode, states.back());
+    compute_kinematic_state(r.scene, r.qs[i], r.dqs[i], r.ts[i], r.mode, states.back());
   }
   ConstraintData data(set);
   long total = 0, dist = 0, pairs = 0, narrow = 0;

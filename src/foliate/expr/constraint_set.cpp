@@ -109,8 +109,20 @@ ConstraintSet::ConstraintSet(const ExpressionGraph& graph, std::vector<Constrain
     return false;
   };
 
+  // Can a body ever move with a controllable coordinate (objects: when some
+  // gripper on a controllable link holds them)?
+  bool any_gripper = false;
+  for (const Gripper& gr : scene.grippers) {
+    any_gripper = any_gripper || link_controllable_[static_cast<std::size_t>(gr.link)];
+  }
+  auto may_move = [&](const BodyRef& b) {
+    if (b.kind == BodyKind::kObject) return any_gripper;
+    return b.kind == BodyKind::kLink && link_controllable_[static_cast<std::size_t>(b.index)];
+  };
+
   fixed_.resize(constraints_.size());
   shapes_.resize(constraints_.size());
+  pairs_.resize(constraints_.size());
   for (std::size_t ci = 0; ci < constraints_.size(); ++ci) {
     const Constraint& c = constraints_[ci];
     bool depends = false;
@@ -128,11 +140,16 @@ ConstraintSet::ConstraintSet(const ExpressionGraph& graph, std::vector<Constrain
         shapes_[ci].push_back({evaluator_.slot(s.frame_node), s.body.kind, s.body.index, s.geometry,
                                s.bounding_radius, shape_count_++});
       }
-      for (const auto& [a, b] : d->pairs) {
+      for (std::size_t pi = 0; pi < d->pairs.size(); ++pi) {
+        const auto& [a, b] = d->pairs[pi];
         const DistanceShape& sa = d->shapes[static_cast<std::size_t>(a)];
         const DistanceShape& sb = d->shapes[static_cast<std::size_t>(b)];
         depends =
             depends || body_moves(sa.body.kind, sa.body.index) || body_moves(sb.body.kind, sb.body.index);
+        if (may_move(sa.body) || may_move(sb.body)) {
+          pairs_[ci].push_back({a, b, static_cast<int>(pi),
+                                sa.body.kind == BodyKind::kObject || sb.body.kind == BodyKind::kObject});
+        }
       }
       max_rows_ += static_cast<int>(d->pairs.size());
     }
@@ -246,12 +263,12 @@ void evaluate(const ConstraintSet& set, const KinematicState& state, ConstraintD
           ev.leaf_pose(state, data.expressions, s.slot) * s.geometry.origin;
     }
     const double activation = dist->activation;
-    for (std::size_t pi = 0; pi < dist->pairs.size(); ++pi) {
-      const auto& [ia, ib] = dist->pairs[pi];
-      const ConstraintSet::ShapeInfo& sa = shapes[static_cast<std::size_t>(ia)];
-      const ConstraintSet::ShapeInfo& sb = shapes[static_cast<std::size_t>(ib)];
-      if (!moves(sa) && !moves(sb)) continue;
-      if (held_touch(sa, sb) || held_touch(sb, sa)) continue;
+    for (const ConstraintSet::PairInfo& pair : set.pairs_[ci]) {
+      const ConstraintSet::ShapeInfo& sa = shapes[static_cast<std::size_t>(pair.a)];
+      const ConstraintSet::ShapeInfo& sb = shapes[static_cast<std::size_t>(pair.b)];
+      // Without an object one side is a controllable link (set-up dropped
+      // the other pairs); with one, the attachments decide.
+      if (pair.object && ((!moves(sa) && !moves(sb)) || held_touch(sa, sb) || held_touch(sb, sa))) continue;
       ++out.distance_pairs;
       const Iso3& pa = data.shape_poses_[static_cast<std::size_t>(sa.pose)];
       const Iso3& pb = data.shape_poses_[static_cast<std::size_t>(sb.pose)];
@@ -278,8 +295,8 @@ void evaluate(const ConstraintSet& set, const KinematicState& state, ConstraintD
       out.bias[i] = data.row_[static_cast<std::size_t>(bc)];
       out.lower[i] = dist->margin;
       out.upper[i] = std::numeric_limits<double>::infinity();
-      out.info[static_cast<std::size_t>(i)] = {static_cast<int>(ci), static_cast<int>(pi), true,
-                                               RowLevel::kPosition, RowKind::kInequality};
+      out.info[static_cast<std::size_t>(i)] = {static_cast<int>(ci), pair.index, true, RowLevel::kPosition,
+                                               RowKind::kInequality};
       ++out.distance_rows;
     }
   }

@@ -97,8 +97,14 @@ class ConstraintSet {
   std::vector<Constraint> constraints_;
   std::vector<int> controllable_;
   ExpressionEvaluator evaluator_;
+  struct PairInfo {
+    int a, b;     // indices into shapes_[constraint]
+    int index;    // index into the constraint's DistanceRowSet::pairs
+    bool object;  // an object takes part: the attachment rules apply at evaluation
+  };
   std::vector<std::vector<FixedRow>> fixed_;    // per constraint
   std::vector<std::vector<ShapeInfo>> shapes_;  // per constraint (distance rows)
+  std::vector<std::vector<PairInfo>> pairs_;    // per constraint: pairs that can ever move
   std::vector<char> link_controllable_;         // per link: moved by a controllable coordinate
   int max_rows_ = 0;
   int fixed_rows_ = 0;
