@@ -1,0 +1,1 @@
+foliate_module(graph DEPS foliate::expr)
