@@ -176,7 +176,7 @@ TEST(PlacementConstraint, DerivativesMatchDifferences) {
   const Scene& scene = dual_scene();
   ExpressionGraph g(scene);
   Rng rng(testing::test_seed() + 1);
-  for (int k = 0; k < testing::test_count(2); ++k) {
+  for (int k = 0; k < testing::test_count(5); ++k) {
     // The cube held by the left hand, placed on the table and on the moving tray.
     const testing::TestState held = random_state(scene, rng, "holding");
     for (const char* surface : {"table", "tray", "plate"}) {
@@ -271,7 +271,7 @@ TEST(GraspConstraint, DerivativesMatchDifferences) {
   const Scene& scene = dual_scene();
   ExpressionGraph g(scene);
   Rng rng(testing::test_seed() + 3);
-  for (int k = 0; k < testing::test_count(2); ++k) {
+  for (int k = 0; k < testing::test_count(5); ++k) {
     // Cube resting on the table, on the tray (moving) and the can on the turntable.
     const testing::TestState resting = random_state(scene, rng, "resting");
     const testing::TestState carried = random_state(scene, rng, "carried");

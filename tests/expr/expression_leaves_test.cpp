@@ -92,7 +92,7 @@ TEST(ExpressionLeaves, DerivativesMatchDifferences) {
   };
   Rng rng(testing::test_seed());
   for (const char* task : {"resting", "holding", "carried"}) {
-    for (int k = 0; k < testing::test_count(2); ++k) {
+    for (int k = 0; k < testing::test_count(5); ++k) {
       const testing::TestState s = random_state(scene, rng, task);
       for (const auto& [name, node] : leaves)
         check_position_node(g, node, s, std::string(task) + ": " + name);

@@ -77,7 +77,7 @@ TEST(ExpressionOps, DerivativesMatchDifferences) {
       {"relative (arms)", g.relative(f.right, f.left).node},
   };
   Rng rng(testing::test_seed());
-  for (int k = 0; k < testing::test_count(3); ++k) {
+  for (int k = 0; k < testing::test_count(8); ++k) {
     const testing::TestState s = random_state(scene, rng, "carried");
     for (const auto& [name, node] : ops) check_position_node(g, node, s, name);
   }

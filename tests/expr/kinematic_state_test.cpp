@@ -101,13 +101,14 @@ void check_links(const Scene& scene, const testing::TestState& s) {
 
 TEST(KinematicState, LinkTwistsAndBiasesMatchDifferencesOnTheDualArm) {
   Rng rng(testing::test_seed());
-  for (int k = 0; k < testing::test_count(4); ++k) check_links(dual_scene(), random_state(dual_scene(), rng));
+  for (int k = 0; k < testing::test_count(10); ++k)
+    check_links(dual_scene(), random_state(dual_scene(), rng));
 }
 
 TEST(KinematicState, LinkTwistsAndBiasesMatchDifferencesOnASyntheticTree) {
   const Scene scene = tree_scene();
   Rng rng(testing::test_seed() + 1);
-  for (int k = 0; k < testing::test_count(10); ++k) {
+  for (int k = 0; k < testing::test_count(30); ++k) {
     testing::TestState s;
     s.q.resize(scene.model.dof());
     s.dq.resize(scene.model.dof());

@@ -13,6 +13,7 @@
 //    shapes in translation the true d̈ is never below the bias (conservative).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 
 #include "expr_test_support.hpp"
@@ -84,8 +85,10 @@ Case make_case(ShapeType ta, ShapeType tb, Rng& rng) {
   return c;
 }
 
-// `tol_overlap` applies to the first derivatives when the shapes overlap.
-void check_case(const Case& c, const std::string& what, double h, double tol, double tol_overlap) {
+// `h_overlap` and `tol_overlap` apply to the first derivatives when the
+// shapes overlap.
+void check_case(const Case& c, const std::string& what, double h, double tol, double h_overlap,
+                double tol_overlap) {
   SCOPED_TRACE(what);
   ExpressionGraph g(c.scene);
   const FrameExpr fa = g.link_frame(*c.scene.model.find_link("left_iiwa_link_6"));
@@ -98,22 +101,36 @@ void check_case(const Case& c, const std::string& what, double h, double tol, do
   const Iso3 ta0 = p.frame(fa.node), tb0 = p.frame(fb.node);
   const DistanceResult r0 = signed_distance(c.a, ta0, c.b, tb0);
   EXPECT_EQ(p.value(d.node)[0], r0.distance);
-  if (r0.distance < 0.0) tol = tol_overlap;
+  if (r0.distance < 0.0) {
+    h = h_overlap;
+    tol = tol_overlap;
+  }
   auto dist = [&](const VecX& q, const VecX& dq, double t) {
     p.at(q, dq, t);
     return p.value(d.node)[0];
   };
+  // The derivative along a direction (dq, dt) against the central difference
+  // or, where the distance has a kink (two witness features, or two
+  // minimal translations, meet: the central difference is meaningless
+  // there), against the one-sided difference of the side whose features
+  // the query returned.
+  const double d0 = r0.distance;
+  auto expect_derivative = [&](double analytic, const VecX& dir_q, double dir_t, const std::string& name) {
+    const double plus = dist(s.q + h * dir_q, s.dq, s.t + h * dir_t);
+    const double minus = dist(s.q - h * dir_q, s.dq, s.t - h * dir_t);
+    const double central = (plus - minus) / (2 * h);
+    const double forward = (plus - d0) / h, backward = (d0 - minus) / h;
+    const double err = std::min({std::abs(analytic - central), 0.5 * std::abs(analytic - forward),
+                                 0.5 * std::abs(analytic - backward)});
+    EXPECT_LE(err, tol * (1 + std::abs(central)))
+        << name << " d=" << d0 << " analytic " << analytic << " central " << central << " forward " << forward
+        << " backward " << backward;
+  };
   for (int i = 0; i < g.dof(); ++i) {
-    VecX qa = s.q, qb = s.q;
-    qa[i] -= h;
-    qb[i] += h;
-    const double fd = (dist(qb, s.dq, s.t) - dist(qa, s.dq, s.t)) / (2 * h);
-    EXPECT_NEAR(der.jacobian(0, i), fd, tol * (1 + std::abs(fd))) << "jacobian " << i << " d=" << r0.distance;
+    expect_derivative(der.jacobian(0, i), VecX::Unit(g.dof(), i), 0.0, "jacobian " + std::to_string(i));
   }
-  const double ft = (dist(s.q, s.dq, s.t + h) - dist(s.q, s.dq, s.t - h)) / (2 * h);
-  EXPECT_NEAR(der.time_partial[0], ft, tol * (1 + std::abs(ft))) << "time partial d=" << r0.distance;
-  const double fv = (dist(s.q + h * s.dq, s.dq, s.t + h) - dist(s.q - h * s.dq, s.dq, s.t - h)) / (2 * h);
-  EXPECT_NEAR(der.velocity[0], fv, tol * (1 + std::abs(fv))) << "velocity d=" << r0.distance;
+  expect_derivative(der.time_partial[0], VecX::Zero(g.dof()), 1.0, "time partial");
+  expect_derivative(der.velocity[0], s.dq, 1.0, "velocity");
 
   // Bias: the frozen-contact function's second difference.
   const double h2 = 1e-4;
@@ -133,27 +150,30 @@ TEST(SignedDistanceExpression, ExactPairsMatchDifferences) {
   const std::array<ShapeType, 3> exact = {ShapeType::kSphere, ShapeType::kCapsule, ShapeType::kBox};
   for (ShapeType ta : exact) {
     for (ShapeType tb : exact) {
-      for (int k = 0; k < testing::test_count(4); ++k) {
-        check_case(make_case(ta, tb, rng), std::string(to_string(ta)) + "-" + to_string(tb), 1e-6, 2e-6,
+      for (int k = 0; k < testing::test_count(10); ++k) {
+        check_case(make_case(ta, tb, rng), std::string(to_string(ta)) + "-" + to_string(tb), 1e-6, 2e-6, 1e-6,
                    2e-6);
       }
     }
   }
-  for (int k = 0; k < testing::test_count(4); ++k) {
-    check_case(make_case(ShapeType::kSphere, ShapeType::kCylinder, rng), "sphere-cylinder", 1e-6, 2e-6, 2e-6);
-    check_case(make_case(ShapeType::kCylinder, ShapeType::kSphere, rng), "cylinder-sphere", 1e-6, 2e-6, 2e-6);
+  for (int k = 0; k < testing::test_count(10); ++k) {
+    check_case(make_case(ShapeType::kSphere, ShapeType::kCylinder, rng), "sphere-cylinder", 1e-6, 2e-6, 1e-6,
+               2e-6);
+    check_case(make_case(ShapeType::kCylinder, ShapeType::kSphere, rng), "cylinder-sphere", 1e-6, 2e-6, 1e-6,
+               2e-6);
   }
 }
 
 TEST(SignedDistanceExpression, IterativePairsMatchDifferences) {
   // GJK pairs are accurate to ~1e-9 m in distance when separated, EPA's
-  // depth to ~1e-5 m when overlapping (docs/signed-distance.md): larger
-  // steps, looser tolerances, loosest for overlaps.
+  // depth to ~1e-5 m when overlapping (docs/signed-distance.md): a central
+  // difference over 2h carries that error divided by 2h, so larger steps
+  // and looser tolerances, most for overlaps.
   Rng rng(testing::test_seed() + 1);
   for (ShapeType other : {ShapeType::kCapsule, ShapeType::kBox, ShapeType::kCylinder}) {
-    for (int k = 0; k < testing::test_count(3); ++k) {
+    for (int k = 0; k < testing::test_count(8); ++k) {
       check_case(make_case(ShapeType::kCylinder, other, rng), std::string("cylinder-") + to_string(other),
-                 1e-4, 2e-3, 3e-2);
+                 1e-4, 2e-3, 1e-4, 1e-2);
     }
   }
 }

@@ -55,7 +55,7 @@ TEST(VelocityExpressions, DerivativesMatchDifferences) {
   };
   Rng rng(testing::test_seed());
   for (const char* task : {"holding", "carried"}) {
-    for (int k = 0; k < testing::test_count(2); ++k) {
+    for (int k = 0; k < testing::test_count(5); ++k) {
       const testing::TestState s = random_state(scene, rng, task);
       for (const auto& [name, node] : rates) check_rate_node(g, node, s, std::string(task) + ": " + name);
     }
