@@ -239,6 +239,43 @@ TEST(DenseQp, RedundantDuplicatedAndZeroRows) {
   }
 }
 
+// Nearly parallel rows (copies perturbed by 1e-9), variables scaled by
+// 10^+-4 (the diagonal of H by up to 10^+-8) and rows by 10^+-6: the steps
+// along nearly dependent normals are long and the active rows drift; x is
+// recomputed from the working set at the end (without that, this test fails),
+// so the KKT conditions still hold to 1e-7.
+TEST(DenseQp, NearlyParallelRowsAndBadScaling) {
+  Rng rng(testing::random_test_seed() + 200);
+  DenseQpSolver solver;
+  QpResult r;
+  const int count = std::max(1, testing::random_test_count(1000) * 2);
+  for (int k = 0; k < count; ++k) {
+    Rng s = rng.stream(static_cast<std::uint64_t>(k));
+    const int n = 1 + static_cast<int>(s.below(30));
+    const int m = 3 + static_cast<int>(s.below(4 * n));
+    const testing::RandomQp qp = testing::random_feasible_qp(s, n, m);
+    QpProblem p = qp.problem;
+    const int copy = static_cast<int>(s.below(static_cast<std::uint64_t>(m)));
+    const int from = static_cast<int>(s.below(static_cast<std::uint64_t>(m)));
+    p.A.row(copy) = p.A.row(from) + 1e-9 * VecX::NullaryExpr(n, [&]() { return s.normal(); }).transpose();
+    const double v = p.A.row(copy).dot(qp.x0);
+    p.lbA[copy] = v - 0.1 * s.uniform();
+    p.ubA[copy] = v + 0.1 * s.uniform();
+    for (int i = 0; i < n; ++i) {
+      const double f = std::pow(10.0, s.uniform(-4.0, 4.0));
+      p.H.row(i) *= f;
+      p.H.col(i) *= f;
+    }
+    const int scaled = static_cast<int>(s.below(static_cast<std::uint64_t>(m)));
+    const double f = std::pow(10.0, s.uniform(-6.0, 6.0));
+    p.A.row(scaled) *= f;
+    p.lbA[scaled] *= f;
+    p.ubA[scaled] *= f;
+    ASSERT_EQ(solver.solve(p, r), QpStatus::kOptimal) << k << ": " << r.reason();
+    ASSERT_TRUE(satisfies_kkt(p, r)) << k << " (" << n << "x" << m << ")";
+  }
+}
+
 TEST(DenseQp, MoreEqualitiesThanVariables) {
   Rng rng(14);
   DenseQpSolver solver;

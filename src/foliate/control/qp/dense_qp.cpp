@@ -15,6 +15,13 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // H counts as symmetric when |H_ij - H_ji| <= kSymmetryTolerance * max |H_kl|.
 constexpr double kSymmetryTolerance = 1e-10;
+// H counts as not positive definite when a Cholesky pivot falls below this
+// fraction of its diagonal entry (a condition number beyond ~1e13 after
+// scaling H to a unit diagonal).
+constexpr double kPivotTolerance = 1e-13;
+// Multipliers above -kMultiplierTolerance * max(1, max |u|) count as
+// non-negative (rounding of a multiplier that is zero).
+constexpr double kMultiplierTolerance = 1e-12;
 
 [[gnu::format(printf, 2, 3)]] void set_reason(QpResult& result, const char* format, ...) {
   std::va_list args;
@@ -115,6 +122,7 @@ void DenseQpSolver::resize(int n, int m) {
   J_ = MatX::Zero(n, n);
   R_ = MatX::Zero(n, n);
   x_ = VecX::Zero(n);
+  x_before_ = VecX::Zero(n);
   d_ = VecX::Zero(n);
   z_ = VecX::Zero(n);
   r_ = VecX::Zero(n);
@@ -225,17 +233,15 @@ bool DenseQpSolver::factor_hessian(const MatX& H, QpResult& result) {
       }
     }
   }
-  double max_diag = 0.0;
-  for (int i = 0; i < n_; ++i) max_diag = std::max(max_diag, H(i, i));
-  // A pivot at rounding level of the largest diagonal entry: H is singular
-  // (or indefinite) to working precision.
-  const double min_pivot = std::max(1, n_) * std::numeric_limits<double>::epsilon() * max_diag;
   for (int j = 0; j < n_; ++j) {
+    // Pivot j is H_jj / (H^-1)_jj: compared with H_jj it is the reciprocal of
+    // the condition number of H in the scaling of its diagonal, so a
+    // diagonal H with entries 1e-8 and 1e8 passes and a singular one fails.
     const double pivot = H(j, j) - L_.row(j).head(j).squaredNorm();
-    if (!(pivot > min_pivot)) {
+    if (!(H(j, j) > 0.0) || !(pivot > kPivotTolerance * H(j, j))) {
       result.status = QpStatus::kNotPositiveDefinite;
-      set_reason(result, "H is not positive definite: Cholesky pivot %d is %g (largest diagonal entry %g)", j,
-                 pivot, max_diag);
+      set_reason(result, "H is not positive definite: Cholesky pivot %d is %g, H(%d, %d) = %g", j, pivot, j,
+                 j, H(j, j));
       return false;
     }
     const double ljj = std::sqrt(pivot);
@@ -348,6 +354,33 @@ void DenseQpSolver::primal_dual_from_active(const QpProblem& problem) {
   x_.noalias() = J_ * r_;
   u_.head(q) = y1 + z_.head(q);
   R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(u_.head(q));
+}
+
+// x and u from the working set, then the most negative inequality
+// multiplier dropped until none is left (each drop counts as an iteration
+// and re-solves on the smaller set). Multipliers within rounding of zero
+// stay. Returns false at the iteration cap.
+bool DenseQpSolver::settle_on_active_set(const QpProblem& problem, int& iterations) {
+  for (;;) {
+    primal_dual_from_active(problem);
+    const double scale = q_ > 0 ? std::max(1.0, u_.head(q_).cwiseAbs().maxCoeff()) : 1.0;
+    int worst = -1;
+    double worst_u = -kMultiplierTolerance * scale;
+    for (int i = 0; i < q_; ++i) {
+      if (!active_eq_[i] && u_[i] < worst_u) {
+        worst_u = u_[i];
+        worst = i;
+      }
+    }
+    if (worst < 0) break;
+    if (iterations >= settings_.max_iterations) return false;
+    drop_active(worst);
+    ++iterations;
+  }
+  for (int i = 0; i < q_; ++i) {
+    if (!active_eq_[i]) u_[i] = std::max(u_[i], 0.0);
+  }
+  return true;
 }
 
 void DenseQpSolver::finish(const QpProblem& problem, QpResult& result, QpStatus status) {
@@ -465,33 +498,19 @@ QpStatus DenseQpSolver::solve(const QpProblem& problem, QpResult& result, const 
       add_active(k, sign, false, 0.0);
     }
   }
-  primal_dual_from_active(problem);
-  // Dual feasibility of the warm start: drop the most negative multiplier
-  // until none is left (each drop re-solves on the smaller set).
+  // Dual feasibility of the warm start.
   int iterations = 0;
-  for (;;) {
-    int worst = -1;
-    double worst_u = 0.0;
-    for (int i = 0; i < q_; ++i) {
-      if (!active_eq_[i] && u_[i] < worst_u) {
-        worst_u = u_[i];
-        worst = i;
-      }
-    }
-    if (worst < 0) break;
-    if (iterations >= settings_.max_iterations) {
-      result.iterations = iterations;
-      set_reason(result, "iteration cap %d reached while dropping the warm start set",
-                 settings_.max_iterations);
-      finish(problem, result, QpStatus::kMaxIterations);
-      return result.status;
-    }
-    drop_active(worst);
-    ++iterations;
-    primal_dual_from_active(problem);
+  if (!settle_on_active_set(problem, iterations)) {
+    result.iterations = iterations;
+    set_reason(result, "iteration cap %d reached while dropping the warm start set",
+               settings_.max_iterations);
+    finish(problem, result, QpStatus::kMaxIterations);
+    return result.status;
   }
 
   const double tol = settings_.feasibility_tolerance;
+  const double max_row_norm = std::max(1.0, m_ > 0 ? row_norm_.maxCoeff() : 0.0);
+  bool polished = false;
   for (;;) {
     // The most violated constraint outside the working set, violations
     // measured in x units (divided by the row norm).
@@ -521,7 +540,26 @@ QpStatus DenseQpSolver::solve(const QpProblem& problem, QpResult& result, const 
         }
       }
     }
-    if (p < 0) break;
+    if (p < 0) {
+      // Nothing violated. The steps x += t z keep the active constraints
+      // only up to rounding (large steps along nearly dependent normals
+      // drift most): x and u are recomputed from the working set once, and
+      // checked again.
+      if (polished) break;
+      polished = true;
+      x_before_ = x_;
+      const int before = iterations;
+      if (!settle_on_active_set(problem, iterations)) {
+        result.iterations = iterations;
+        set_reason(result, "iteration cap %d reached", settings_.max_iterations);
+        finish(problem, result, QpStatus::kMaxIterations);
+        return result.status;
+      }
+      // |a . dx| <= |a| |dx|: a move far below the tolerance needs no check.
+      if (iterations == before && max_row_norm * (x_ - x_before_).norm() <= 0.1 * tol) break;
+      continue;
+    }
+    polished = false;
 
     const double rhs = p_sign > 0.0 ? lo_[p] : -hi_[p];
     const bool p_equality = lo_[p] == hi_[p];

@@ -127,6 +127,7 @@ class DenseQpSolver {
   bool add_active(int k, double sign, bool equality, double multiplier);
   void drop_active(int position);
   void primal_dual_from_active(const QpProblem& problem);
+  bool settle_on_active_set(const QpProblem& problem, int& iterations);
   void finish(const QpProblem& problem, QpResult& result, QpStatus status);
 
   DenseQpSettings settings_;
@@ -139,6 +140,7 @@ class DenseQpSolver {
   MatX J_;   // L^-T Q
   MatX R_;   // upper triangular, top-left q x q used
   VecX x_;
+  VecX x_before_;                    // x before the final recomputation from the working set
   VecX d_;                           // J^T n+
   VecX z_;                           // primal step direction
   VecX r_;                           // dual step direction (first q entries)
