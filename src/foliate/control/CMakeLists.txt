@@ -1,1 +1,1 @@
-foliate_module(control DEPS foliate::core)
+foliate_module(control DEPS foliate::graph nlohmann_json::nlohmann_json)

@@ -1,0 +1,426 @@
+#include "foliate/control/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+#include "foliate/control/mode_switch.hpp"
+#include "foliate/core/error.hpp"
+
+namespace foliate {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Distance-row slots a QP starts with beyond the fixed rows; a cycle with
+// more rows doubles them (up to every pair).
+constexpr int kInitialDistanceSlots = 32;
+
+std::string number_text(double x) {
+  std::ostringstream out;
+  out.precision(12);
+  out << x;
+  return out.str();
+}
+
+std::vector<Constraint> constraints_of(const ConstraintGraph& graph, const std::vector<int>& indices) {
+  std::vector<Constraint> out;
+  out.reserve(indices.size());
+  for (int i : indices) out.push_back(graph.constraint(i));
+  return out;
+}
+
+std::string mode_names(const ConstraintGraph& graph, const std::vector<int>& modes) {
+  std::string out;
+  for (int m : modes) out += (out.empty() ? "'" : ", '") + graph.mode(m).name + "'";
+  return out.empty() ? "none" : out;
+}
+
+// Identity of a row for the warm start: increasing along a set's rows
+// (constraints in order, fixed rows before distance rows, pairs in order).
+std::int64_t row_key(const RowInfo& info) {
+  return (static_cast<std::int64_t>(info.constraint) << 33) |
+         (static_cast<std::int64_t>(info.distance) << 32) | static_cast<std::int64_t>(info.row);
+}
+
+int initial_capacity(const ConstraintSet& set) {
+  return set.fixed_rows() + std::min(set.max_rows() - set.fixed_rows(), kInitialDistanceSlots);
+}
+
+// Sizes both QPs for the current capacities and writes their constant parts:
+// H, the control bounds, the slack columns of the target and (fallback)
+// safety rows. Forgets the warm start.
+void size_problems(const Controller& c, ControllerData& d) {
+  const ControllerParameters& p = c.parameters();
+  const ControlBounds& bounds = c.graph().control_bounds();
+  const int nu = c.controls();
+  const int S = d.safety_capacity, T = d.target_capacity, B = d.bound_rows;
+  const int n = nu + T, m = B + S + T;
+  const double wu = p.control_weight + p.zero_velocity_weight +
+                    (c.kind() == ControllerKind::kJointTarget ? p.slack_weight : 0.0);
+  for (int f = 0; f < 2; ++f) {
+    QpProblem& qp = f == 0 ? d.qp : d.fallback_qp;
+    const int nv = f == 0 ? n : n + S;
+    qp = QpProblem(nv, m);
+    qp.H.diagonal().head(nu).setConstant(wu);
+    qp.H.diagonal().segment(nu, T).setConstant(p.slack_weight);
+    if (f == 1) qp.H.diagonal().tail(S).setConstant(p.fallback_weight);
+    if (c.box_bounds()) {
+      qp.lb.head(nu) = -bounds.k;
+      qp.ub.head(nu) = bounds.k;
+    } else {
+      qp.A.topLeftCorner(B, nu) = bounds.D;
+      qp.lbA.head(B) = -bounds.k - bounds.c;
+      qp.ubA.head(B) = bounds.k - bounds.c;
+    }
+    for (int j = 0; j < T; ++j) qp.A(B + S + j, nu + j) = -1.0;
+    if (f == 1) {
+      for (int i = 0; i < S; ++i) qp.A(B + i, n + i) = -1.0;
+    }
+  }
+  d.safety_keys.assign(static_cast<std::size_t>(S), -1);
+  d.target_keys.assign(static_cast<std::size_t>(T), -1);
+  d.safety_used = d.target_used = 0;
+  d.remap.assign(static_cast<std::size_t>(std::max(S, T)), QpActivity::kInactive);
+  d.result = QpResult();
+  d.fallback_result = QpResult();
+  d.qp_factored = d.fallback_factored = false;
+}
+
+// Carries the working set of the previous cycle over to this cycle's row
+// layout of one block (slots [offset, offset + capacity)): a row keeps its
+// status when the row with the same identity was in the block before.
+void remap_block(std::vector<std::int64_t>& keys, int& used, const ConstraintRows& rows, int offset,
+                 ControllerData& d) {
+  QpResult* results[2] = {&d.result, &d.fallback_result};
+  for (QpResult* r : results) {
+    if (r->constraint_status.size() != static_cast<std::size_t>(d.qp.rows())) continue;
+    int j = 0;
+    for (int i = 0; i < rows.count; ++i) {
+      const std::int64_t key = row_key(rows.info[static_cast<std::size_t>(i)]);
+      while (j < used && keys[static_cast<std::size_t>(j)] < key) ++j;
+      d.remap[static_cast<std::size_t>(i)] = j < used && keys[static_cast<std::size_t>(j)] == key
+                                                 ? r->constraint_status[static_cast<std::size_t>(offset + j)]
+                                                 : QpActivity::kInactive;
+    }
+    std::copy(d.remap.begin(), d.remap.begin() + rows.count, r->constraint_status.begin() + offset);
+    std::fill(r->constraint_status.begin() + offset + rows.count,
+              r->constraint_status.begin() + offset + static_cast<int>(keys.size()), QpActivity::kInactive);
+  }
+  for (int i = 0; i < rows.count; ++i) {
+    keys[static_cast<std::size_t>(i)] = row_key(rows.info[static_cast<std::size_t>(i)]);
+  }
+  for (int i = rows.count; i < used; ++i) keys[static_cast<std::size_t>(i)] = -1;
+}
+
+// Writes the rows of one block into QP rows [offset, offset + rows.count):
+// the Jacobian's controllable columns and the bounds of the desired
+// dynamics; slots [rows.count, used) are cleared.
+void write_block(const Controller& c, const ConstraintRows& rows, int offset, int used, QpProblem& qp) {
+  const std::vector<int>& columns = c.graph().controllable();
+  const int nu = c.controls();
+  const double K = c.gain(), D = c.damping();
+  for (int i = 0; i < rows.count; ++i) {
+    const int r = offset + i;
+    for (int j = 0; j < nu; ++j) qp.A(r, j) = rows.jacobian(i, columns[static_cast<std::size_t>(j)]);
+    const double lo = rows.lower[i], hi = rows.upper[i];
+    const double b = rows.bias[i];
+    // Desired dynamics toward each finite bound: position rows
+    // g̈ = −K (g − bound) − D ġ, velocity rows v̇ = −D (v − bound).
+    double lower_target, upper_target;
+    if (rows.info[static_cast<std::size_t>(i)].level == RowLevel::kPosition) {
+      const double g = rows.value[i], gd = rows.velocity[i];
+      lower_target = -K * (g - lo) - D * gd;
+      upper_target = -K * (g - hi) - D * gd;
+    } else {
+      const double v = rows.value[i];
+      lower_target = -D * (v - lo);
+      upper_target = -D * (v - hi);
+    }
+    qp.lbA[r] = std::isfinite(lo) ? lower_target - b : -kInf;
+    qp.ubA[r] = std::isfinite(hi) ? upper_target - b : kInf;
+  }
+  for (int i = rows.count; i < used; ++i) {
+    const int r = offset + i;
+    qp.A.row(r).head(nu).setZero();
+    qp.lbA[r] = -kInf;
+    qp.ubA[r] = kInf;
+  }
+}
+
+bool grow(int count, int& capacity, const ConstraintSet& set) {
+  if (count <= capacity) return false;
+  capacity = std::min(set.max_rows(), std::max(count, 2 * capacity));
+  return true;
+}
+
+bool rows_hold(const ConstraintRows& rows, const ControllerParameters& p) {
+  for (int i = 0; i < rows.count; ++i) {
+    const double tol = rows.info[static_cast<std::size_t>(i)].level == RowLevel::kPosition
+                           ? p.tolerance
+                           : p.velocity_tolerance;
+    const double v = rows.value[i];
+    if (!(v >= rows.lower[i] - tol && v <= rows.upper[i] + tol)) return false;
+  }
+  return true;
+}
+
+bool target_reached(const Controller& c, const WorldState& s, const ControllerData& d) {
+  const ControllerParameters& p = c.parameters();
+  if (c.kind() == ControllerKind::kModeChange) return d.target == nullptr || rows_hold(d.target->rows, p);
+  const std::vector<int>& columns = c.graph().controllable();
+  for (std::size_t j = 0; j < columns.size(); ++j) {
+    const int i = columns[j];
+    if (!(std::abs(s.q[i] - c.joint_target()[static_cast<Eigen::Index>(j)]) <= p.tolerance &&
+          std::abs(s.dq[i]) <= p.velocity_tolerance)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void check_state(const Controller& c, const WorldState& s, const ControllerData& d) {
+  if (d.owner != &c) throw UsageError("step: ControllerData was made for another Controller");
+  const Scene& scene = c.graph().scene();
+  const Eigen::Index dof = scene.model.dof();
+  if (s.q.size() != dof || s.dq.size() != dof) {
+    throw UsageError("step: state has " + std::to_string(s.q.size()) + " positions and " +
+                     std::to_string(s.dq.size()) + " velocities, the scene " + std::to_string(dof) +
+                     " coordinates");
+  }
+  const GraphMode& mode = c.graph().mode(c.mode());
+  if (s.attachments.size() != mode.attachments.size()) {
+    throw UsageError("step: state has " + std::to_string(s.attachments.size()) + " attachments, mode '" +
+                     mode.name + "' " + std::to_string(mode.attachments.size()));
+  }
+  for (std::size_t k = 0; k < mode.attachments.size(); ++k) {
+    if (!s.attachments[k].same_mode(mode.attachments[k])) {
+      throw UsageError("step: the state is not in the controller's mode '" + mode.name + "' (object '" +
+                       scene.objects[k].name + "' is attached otherwise)");
+    }
+  }
+}
+
+}  // namespace
+
+const char* to_string(ControlStatus status) {
+  switch (status) {
+    case ControlStatus::kRunning:
+      return "running";
+    case ControlStatus::kReached:
+      return "reached";
+    case ControlStatus::kStuck:
+      return "stuck";
+  }
+  return "?";
+}
+
+Controller::Controller(const ConstraintGraph& graph, ControllerSpec spec, const std::string& source)
+    : graph_(graph), spec_(std::move(spec)) {
+  check_parameters(spec_.parameters, source);
+  damping_ = spec_.parameters.damping();
+  auto resolve = [&](const std::string& name, const char* field) {
+    try {
+      return graph_.mode_index(name, field);
+    } catch (const InputError& e) {
+      throw InputError(source, field, e.reason());
+    }
+  };
+  mode_ = resolve(spec_.mode, "mode");
+  const GraphMode& mode = graph_.mode(mode_);
+  std::vector<int> safety = graph_.shared();
+  for (int i : graph_.holding(mode_)) safety.push_back(i);
+  if (spec_.kind == ControllerKind::kModeChange) {
+    target_mode_ = resolve(spec_.target_mode, "target_mode");
+    if (std::find(mode.neighbours.begin(), mode.neighbours.end(), target_mode_) == mode.neighbours.end()) {
+      throw InputError(source, "target_mode",
+                       "mode '" + spec_.target_mode + "' is not a neighbour of '" + mode.name +
+                           "' (its neighbours: " + mode_names(graph_, mode.neighbours) + ")");
+    }
+    const GraphMode& target = graph_.mode(target_mode_);
+    const int count = static_cast<int>(target.alternatives.size());
+    if (count == 0 && spec_.alternative != -1) {
+      throw InputError(
+          source, "alternative",
+          "mode '" + target.name + "' has no alternatives, got " + std::to_string(spec_.alternative));
+    }
+    if (count > 0 && (spec_.alternative < 0 || spec_.alternative >= count)) {
+      throw InputError(source, "alternative",
+                       "mode '" + target.name + "' is entered in one of " + std::to_string(count) +
+                           " ways: an alternative in 0.." + std::to_string(count - 1) + " is needed, got " +
+                           std::to_string(spec_.alternative));
+    }
+    const std::vector<int> entering = graph_.entering(mode_, target_mode_, spec_.alternative);
+    if (!entering.empty()) {
+      target_ = std::make_unique<const ConstraintSet>(graph_.expressions(), constraints_of(graph_, entering),
+                                                      graph_.controllable(), mode.attachments);
+    }
+  } else {
+    if (!spec_.target_mode.empty()) {
+      throw InputError(source, "target_mode",
+                       "a joint target has no target mode, got '" + spec_.target_mode + "'");
+    }
+    if (spec_.alternative != -1) {
+      throw InputError(source, "alternative", "a joint target has no alternative");
+    }
+    const std::vector<int>& columns = graph_.controllable();
+    if (spec_.target.size() != static_cast<Eigen::Index>(columns.size())) {
+      throw InputError(source, "target",
+                       "expected " + std::to_string(columns.size()) +
+                           " values (the controllable coordinates), got " +
+                           std::to_string(spec_.target.size()));
+    }
+    const RobotModel& model = graph_.scene().model;
+    const VecX lower = model.lower_limits(), upper = model.upper_limits();
+    for (std::size_t j = 0; j < columns.size(); ++j) {
+      const double x = spec_.target[static_cast<Eigen::Index>(j)];
+      const int i = columns[j];
+      const std::string field = "target[" + std::to_string(j) + "]";
+      if (!std::isfinite(x)) throw InputError(source, field, "not finite");
+      if (x < lower[i] || x > upper[i]) {
+        throw InputError(source, field,
+                         number_text(x) + " lies outside the limits [" + number_text(lower[i]) + ", " +
+                             number_text(upper[i]) + "] of joint '" +
+                             model.joint(model.joint_of_coordinate(i)).name + "'");
+      }
+    }
+  }
+  safety_ = std::make_unique<const ConstraintSet>(graph_.expressions(), constraints_of(graph_, safety),
+                                                  graph_.controllable(), mode.attachments);
+  const ControlBounds& b = graph_.control_bounds();
+  box_bounds_ = b.D.rows() == controls() && b.D.cols() == controls() &&
+                (b.D.array() == MatX::Identity(controls(), controls()).array()).all() &&
+                (b.c.array() == 0.0).all();
+}
+
+ControllerData::ControllerData(const Controller& controller)
+    : owner(&controller),
+      kinematics(controller.graph().scene()),
+      safety(controller.safety_rows()),
+      target(controller.target_rows() ? std::make_unique<ConstraintData>(*controller.target_rows())
+                                      : nullptr) {
+  timeout = controller.parameters().timeout;
+  cycle.u = VecX::Zero(controller.controls());
+  safety_capacity = initial_capacity(controller.safety_rows());
+  target_capacity = controller.target_rows() ? initial_capacity(*controller.target_rows()) : 0;
+  bound_rows = controller.box_bounds() ? 0 : static_cast<int>(controller.graph().control_bounds().k.size());
+  size_problems(controller, *this);
+}
+
+void ControllerData::restart(double run_timeout) {
+  started = false;
+  timeout = run_timeout > 0.0 ? run_timeout : owner->parameters().timeout;
+  cycles = fallbacks = failures = 0;
+  cycle.status = ControlStatus::kRunning;
+  cycle.u.setZero();
+}
+
+const ControlCycle& step(const Controller& c, const WorldState& s, ControllerData& d) {
+  check_state(c, s, d);
+  const ConstraintGraph& graph = c.graph();
+  const ControllerParameters& p = c.parameters();
+  const std::vector<int>& columns = graph.controllable();
+  const int nu = c.controls();
+
+  compute_kinematic_state(graph.scene(), s.q, s.dq, s.time, s.attachments, d.kinematics);
+  evaluate(c.safety_rows(), d.kinematics, d.safety);
+  if (d.target) evaluate(*c.target_rows(), d.kinematics, *d.target);
+
+  ControlCycle& out = d.cycle;
+  out.u.setZero();
+  out.fallback = out.failed = false;
+  out.qp_status = QpStatus::kOptimal;
+  out.qp_iterations = 0;
+  out.safety_rows = d.safety.rows.count;
+  out.target_rows = d.target ? d.target->rows.count : 0;
+  out.attachments.clear();
+  if (!d.started) {
+    d.started = true;
+    d.start_time = s.time;
+  }
+  ++d.cycles;
+
+  if (target_reached(c, s, d)) {
+    out.status = ControlStatus::kReached;
+    if (c.kind() == ControllerKind::kModeChange) {
+      out.attachments = switched_attachments(graph.scene(), d.kinematics.robot, s.time, s.attachments,
+                                             graph.mode(c.target_mode()).attachments);
+    }
+    return out;
+  }
+  // 1e-9 s: a time-out that is a whole number of cycles ends on that cycle.
+  if (s.time - d.start_time >= d.timeout - 1e-9) {
+    out.status = ControlStatus::kStuck;
+    return out;
+  }
+  out.status = ControlStatus::kRunning;
+
+  // ---- the QP of this cycle ----------------------------------------------
+  const ConstraintRows& safety = d.safety.rows;
+  const ConstraintRows* target = d.target ? &d.target->rows : nullptr;
+  bool resized = grow(safety.count, d.safety_capacity, c.safety_rows());
+  if (target) resized = grow(target->count, d.target_capacity, *c.target_rows()) || resized;
+  if (resized) size_problems(c, d);
+  const int B = d.bound_rows, S = d.safety_capacity;
+  remap_block(d.safety_keys, d.safety_used, safety, B, d);
+  write_block(c, safety, B, d.safety_used, d.qp);
+  d.safety_used = safety.count;
+  if (target) {
+    remap_block(d.target_keys, d.target_used, *target, B + S, d);
+    write_block(c, *target, B + S, d.target_used, d.qp);
+    d.target_used = target->count;
+  }
+  // Objective: ½ w_z (u_i + D q̇_i)² per axis; for a joint target also
+  // ½ w_s (u_i − a_i)², a_i = −K (q_i − q'_i) − D q̇_i (its slack eliminated).
+  const double D = c.damping();
+  for (int j = 0; j < nu; ++j) {
+    const int i = columns[static_cast<std::size_t>(j)];
+    double g = p.zero_velocity_weight * D * s.dq[i];
+    if (c.kind() == ControllerKind::kJointTarget) {
+      const double a = -c.gain() * (s.q[i] - c.joint_target()[j]) - D * s.dq[i];
+      g -= p.slack_weight * a;
+    }
+    d.qp.g[j] = g;
+  }
+
+  const QpStatus status =
+      d.solver.solve(d.qp, d.result, {.warm_start = true, .hessian_unchanged = d.qp_factored});
+  d.qp_factored = true;
+  out.qp_status = status;
+  if (status == QpStatus::kOptimal) {
+    out.u = d.result.x.head(nu);
+    out.qp_iterations = d.result.iterations;
+    return out;
+  }
+
+  // Fallback (seed 4.2.3): the same rows, the safety rows relaxed by slack
+  // variables of weight fallback_weight.
+  ++d.fallbacks;
+  out.fallback = true;
+  QpProblem& f = d.fallback_qp;
+  const int n = d.qp.variables();
+  f.A.leftCols(n) = d.qp.A;
+  f.lbA = d.qp.lbA;
+  f.ubA = d.qp.ubA;
+  f.g.head(n) = d.qp.g;
+  const QpStatus fallback_status = d.fallback_solver.solve(
+      f, d.fallback_result, {.warm_start = true, .hessian_unchanged = d.fallback_factored});
+  d.fallback_factored = true;
+  if (fallback_status == QpStatus::kOptimal) {
+    out.u = d.fallback_result.x.head(nu);
+    out.qp_iterations = d.fallback_result.iterations;
+    return out;
+  }
+  // Neither QP gave u (non-finite rows): brake within the bounds.
+  ++d.failures;
+  out.failed = true;
+  for (int j = 0; j < nu; ++j) {
+    const int i = columns[static_cast<std::size_t>(j)];
+    const double k = c.box_bounds() ? graph.control_bounds().k[j] : 0.0;
+    out.u[j] = std::clamp(-D * s.dq[i], -k, k);
+  }
+  return out;
+}
+
+}  // namespace foliate

@@ -1,0 +1,134 @@
+#pragma once
+// Shared by the controller tests: the shipped scenes and their generated
+// constraint graphs, random valid start states, and the check of a
+// simulated trajectory against the safety constraints (every sample).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "foliate/control/simulation.hpp"
+#include "foliate/core/random.hpp"
+#include "foliate/expr/constraint_set.hpp"
+#include "foliate/graph/constraint_graph.hpp"
+#include "foliate/scene/collision_checker.hpp"
+#include "foliate/scene/scene_loader.hpp"
+
+namespace foliate::testing {
+
+inline const Scene& shipped_scene(const std::string& name) {
+  static std::map<std::string, std::unique_ptr<Scene>> cache;
+  auto& slot = cache[name];
+  if (!slot) slot = std::make_unique<Scene>(load_scene(std::string(FOLIATE_SOURCE_DIR) + "/scenes/" + name));
+  return *slot;
+}
+
+/// The generated pick/place graph of a shipped scene (built once).
+inline const ConstraintGraph& shipped_graph(const std::string& name) {
+  static std::map<std::string, std::unique_ptr<ConstraintGraph>> cache;
+  auto& slot = cache[name];
+  if (!slot) slot = std::make_unique<ConstraintGraph>(build_pick_place_graph(shipped_scene(name)));
+  return *slot;
+}
+
+/// Count from the environment (FOLIATE_TEST_COUNT), else `fallback`.
+inline int test_count(int fallback) {
+  const char* text = std::getenv("FOLIATE_TEST_COUNT");
+  return text != nullptr && std::atoi(text) > 0 ? std::atoi(text) : fallback;
+}
+inline std::uint64_t test_seed(std::uint64_t fallback) {
+  const char* text = std::getenv("FOLIATE_TEST_SEED");
+  return text != nullptr ? std::strtoull(text, nullptr, 10) : fallback;
+}
+
+/// T_surface_object of a cube-like object resting with face `face` down at
+/// (x, y), turned by yaw about the surface normal.
+inline Iso3 resting_pose(const Scene& scene, int object, int face, double x, double y, double yaw) {
+  const StableFace& f = scene.objects[static_cast<std::size_t>(object)].faces[static_cast<std::size_t>(face)];
+  Iso3 t = Iso3::Identity();
+  t.linear() = AngleAxis(yaw, Vec3::UnitZ()).toRotationMatrix() *
+               Quat::FromTwoVectors(f.normal, -Vec3::UnitZ()).toRotationMatrix();
+  t.translation() = Vec3(x, y, f.offset);
+  return t;
+}
+
+/// A configuration drawn by `draw` until it lies within the limits and is
+/// collision free with `attachments` (at most `tries` draws).
+template <typename Draw>
+std::optional<VecX> valid_configuration(const Scene& scene, const CollisionChecker& checker,
+                                        const std::vector<Attachment>& attachments, Draw&& draw,
+                                        int tries = 1000) {
+  const CollisionWorkspacePtr ws = checker.make_workspace();
+  for (int i = 0; i < tries; ++i) {
+    VecX q = draw();
+    q = q.cwiseMax(scene.model.lower_limits()).cwiseMin(scene.model.upper_limits());
+    if (checker.is_valid(q, attachments, 0.0, *ws)) return q;
+  }
+  return std::nullopt;
+}
+
+/// What a trajectory check found: the largest violation of every safety row
+/// (joint position and velocity limits, distance rows) over all samples.
+struct SafetyReport {
+  double worst_limit = 0.0;     // [rad | m] beyond a position limit
+  double worst_velocity = 0.0;  // [rad/s | m/s] beyond a velocity limit
+  double min_distance = 1e9;    // [m] smallest distance row value (margin 0)
+  int collisions = 0;           // samples the collision checker rejects
+  int samples = 0;
+  std::string where;  // the first collision: "t = ...: a~b"
+};
+
+/// Checks every sample of a recorded simulation: limits from the model,
+/// distances by the graph's collision constraint evaluated with a large
+/// activation distance (all pairs), and the collision checker. `before`
+/// and `after`: the attachments of samples in the controller's mode and in
+/// the target mode.
+inline SafetyReport check_trajectory(const ConstraintGraph& graph, const SimulatedTrajectory& trajectory,
+                                     int mode, const std::vector<Attachment>& before,
+                                     const std::vector<Attachment>& after) {
+  const Scene& scene = graph.scene();
+  const VecX lower = scene.model.lower_limits(), upper = scene.model.upper_limits();
+  const VecX vmax = scene.model.velocity_limits();
+  const int collision = graph.constraint_index("collision");
+  Constraint all = graph.constraint(collision);
+  DistanceRowSet rows = *all.distance_rows();
+  rows.activation = 1e3;
+  Constraint wide("collision_all_pairs", graph.expressions());
+  wide.set_distance_rows(rows);
+  const ConstraintSet set_before(graph.expressions(), {wide}, graph.controllable(), before);
+  const ConstraintSet set_after(graph.expressions(), {wide}, graph.controllable(), after);
+  ConstraintData data_before(set_before), data_after(set_after);
+  const CollisionWorkspacePtr ws = graph.checker().make_workspace();
+  SafetyReport out;
+  for (std::size_t k = 0; k < trajectory.times.size(); ++k) {
+    const VecX& q = trajectory.q[k];
+    const VecX& dq = trajectory.dq[k];
+    const bool switched = trajectory.modes[k] != mode;
+    const std::vector<Attachment>& attachments = switched ? after : before;
+    for (int i : graph.controllable()) {
+      out.worst_limit = std::max({out.worst_limit, lower[i] - q[i], q[i] - upper[i]});
+      out.worst_velocity = std::max(out.worst_velocity, std::abs(dq[i]) - vmax[i]);
+    }
+    ConstraintData& data = switched ? data_after : data_before;
+    evaluate(switched ? set_after : set_before, q, dq, trajectory.times[k], attachments, data);
+    for (int i = 0; i < data.rows.count; ++i)
+      out.min_distance = std::min(out.min_distance, data.rows.value[i]);
+    CollisionReport report;
+    if (!graph.checker().is_valid(q, attachments, trajectory.times[k], *ws, &report)) {
+      if (out.collisions++ == 0) {
+        out.where =
+            "t = " + std::to_string(trajectory.times[k]) + ": " + report.body_a + " ~ " + report.body_b;
+      }
+    }
+    ++out.samples;
+  }
+  return out;
+}
+
+}  // namespace foliate::testing
