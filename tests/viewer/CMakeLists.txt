@@ -1,5 +1,6 @@
-# Viewer tests (docs/viewer.md). viewer_fixture writes a regrasp plan and a
-# two-arm page; `foliate view` turns the plan into a page; node's test runner
+# Viewer tests (docs/viewer.md). viewer_fixture writes a regrasp plan, a
+# plan with a moving extra obstacle and a two-arm page; `foliate view` turns
+# the plans into pages; node's test runner
 # drives both pages in headless Debian Chromium (playwright-core from
 # viewer/node_modules, installed by scripts/build-viewer). Screenshots and
 # pages stay in ${PROJECT_BINARY_DIR}/test-artifacts/viewer.
@@ -18,6 +19,13 @@ add_test(NAME viewer.page
   COMMAND foliate_cli view ${viewer_artifacts}/regrasp_plan.json --scene ${PROJECT_SOURCE_DIR}/scenes/regrasp.yaml
           --template ${viewer_template} -o ${viewer_artifacts}/regrasp.html)
 set_tests_properties(viewer.page PROPERTIES FIXTURES_REQUIRED viewer_inputs FIXTURES_SETUP viewer_pages LABELS "viewer")
+
+# A plan with an extra obstacle track (the moving sphere of an execution log).
+add_test(NAME viewer.tracked_page
+  COMMAND foliate_cli view ${viewer_artifacts}/tracked_plan.json --scene ${PROJECT_SOURCE_DIR}/scenes/regrasp.yaml
+          --template ${viewer_template} -o ${viewer_artifacts}/tracked.html)
+set_tests_properties(viewer.tracked_page PROPERTIES FIXTURES_REQUIRED viewer_inputs FIXTURES_SETUP viewer_pages
+  LABELS "viewer")
 
 # A plan from the real planner (the `reach` motion task: no transitions); the
 # scene is found from the plan's scene name.

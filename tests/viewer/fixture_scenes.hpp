@@ -4,10 +4,11 @@
 // release, transit) for any scene with a placed object and a gripper, with an
 // optional hand-over when the scene has two grippers; and a small test cell
 // with one or two iiwa14_gripper arms, a table, a conveyor carrying a parcel
-// and a cube.
+// and a cube; and a plan with an extra obstacle moving along a track.
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "foliate/core/pose.hpp"
@@ -225,6 +226,45 @@ inline Plan make_pick_place_plan(const Scene& scene, const std::string& task_nam
   released.relative = surface_pose(scene, start.parent, t).inverse() * world;
   attachments[object] = released;
   add_segment("transit", t, t + 1.5, q_last, q0);
+  return plan;
+}
+
+/// A timed plan of task `task_name` in which the robot stands still at its
+/// start for 3 s while an extra obstacle "sphere" (radius 0.1 m, the
+/// plan's obstacle_tracks) moves from (0.6, -0.8, 0.7) at t = 0.5 s to
+/// (0.6, 0.8, 0.7) at t = 2.5 s: whatever changes in the picture is the
+/// sphere.
+inline Plan make_tracked_plan(const Scene& scene, const std::string& task_name) {
+  const Task* task = scene.find_task(task_name);
+  if (!task) throw std::runtime_error("fixture: no task '" + task_name + "' in scene " + scene.name);
+  Plan plan;
+  plan.scene = scene.name;
+  plan.scene_hash = scene.hash;
+  plan.task = task->name;
+  plan.planner = "fixture";
+  plan.timed = true;
+  for (int i = 0; i < scene.model.dof(); ++i) {
+    plan.coordinates.push_back(scene.model.joint(scene.model.joint_of_coordinate(i)).name);
+  }
+  for (const auto& o : scene.objects) plan.objects.push_back(o.name);
+  Segment still;
+  still.kind = SegmentKind::kController;
+  still.label = "hold";
+  still.attachments = task->start.attachments;
+  const VecX zero = VecX::Zero(scene.model.dof());
+  // A sample at every track time too: the page interpolates every pose
+  // between the plan's sample times (as an execution log records them).
+  for (const double t : {0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0})
+    still.samples.push_back({t, task->start.q, zero});
+  plan.segments.push_back(still);
+  ObstacleTrack sphere;
+  sphere.name = "sphere";
+  sphere.shapes.push_back(CollisionShape::sphere(0.1));
+  for (const auto& [t, y] : {std::pair{0.5, -0.8}, std::pair{1.5, 0.0}, std::pair{2.5, 0.8}}) {
+    sphere.times.push_back(t);
+    sphere.poses.push_back(pose_from_xyz_rpy(Vec3(0.6, y, 0.7), Vec3::Zero()));
+  }
+  plan.obstacle_tracks.push_back(sphere);
   return plan;
 }
 

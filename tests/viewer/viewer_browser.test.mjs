@@ -4,8 +4,12 @@
 // changes at a transition, play/pause runs the clock. Screenshots are kept in
 // $FOLIATE_VIEWER_ARTIFACTS.
 //
-// Environment: FOLIATE_VIEWER_ARTIFACTS (folder with regrasp.html and
-// dual_cell.html; screenshots are written there), FOLIATE_CHROMIUM (default
+// tracked.html (a still robot, a sphere moving along the plan's
+// obstacle_tracks): the sphere is drawn, follows its track and is what
+// changes in the picture.
+//
+// Environment: FOLIATE_VIEWER_ARTIFACTS (folder with regrasp.html,
+// dual_cell.html and tracked.html; screenshots are written there), FOLIATE_CHROMIUM (default
 // /usr/bin/chromium).
 import assert from 'node:assert/strict';
 import { existsSync, writeFileSync } from 'node:fs';
@@ -151,3 +155,63 @@ for (const { name, transitions: hasTransitions } of pages) {
     });
   });
 }
+
+// The fixture's tracked plan (viewer_fixture.cpp, make_tracked_plan): the
+// robot stands still for 3 s while "sphere" moves from y = -0.8 (t = 0.5 s)
+// over y = 0 (t = 1.5 s) to y = 0.8 (t = 2.5 s) at x = 0.6, z = 0.7.
+describe('tracked.html', () => {
+  const file = join(artifacts, 'tracked.html');
+  let page;
+  let problems;
+
+  before(async () => {
+    assert.ok(existsSync(file), `${file} missing: the viewer fixture tests write it`);
+    ({ page, problems } = await openPage(browser.context, file));
+  });
+  after(async () => {
+    if (page) await page.close();
+  });
+
+  test('loads with no errors', async () => {
+    assert.equal(await page.evaluate(() => window.foliateViewer.error), null);
+    assert.deepEqual(problems.page, []);
+    assert.deepEqual(problems.console, []);
+    assert.deepEqual(problems.network, []);
+  });
+
+  test('the sphere follows its track', async () => {
+    const expected = [
+      [0.0, -0.8],
+      [0.5, -0.8],
+      [1.0, -0.4],
+      [1.5, 0.0],
+      [2.25, 0.6],
+      [3.0, 0.8],
+    ];
+    for (const [t, y] of expected) {
+      await slideTo(page, t);
+      const p = await page.evaluate(() => window.foliateViewer.obstaclePosition('sphere'));
+      assert.ok(p, 'the page has no obstacle "sphere"');
+      assert.ok(Math.abs(p[0] - 0.6) < 1e-6 && Math.abs(p[1] - y) < 1e-6 && Math.abs(p[2] - 0.7) < 1e-6,
+        `at t = ${t} the sphere is at ${p}, expected (0.6, ${y}, 0.7)`);
+    }
+  });
+
+  test('the sphere is drawn and moves in the picture', async () => {
+    await slideTo(page, 0.5);
+    await snapshot(page, 'sphere-left');
+    await screenshot(page, 'tracked-0.5');
+    const joints = await page.evaluate(() => window.foliateViewer.jointValues());
+    await slideTo(page, 1.5);
+    await snapshot(page, 'sphere-middle');
+    await screenshot(page, 'tracked-1.5');
+    assert.deepEqual(await page.evaluate(() => window.foliateViewer.jointValues()), joints, 'the robot moved');
+    // The robot stands still: the pixels that change are the sphere's, where
+    // it left and where it arrived.
+    const changed = await differingFraction(page, 'sphere-left', 'sphere-middle');
+    assert.ok(changed > 0.005, `only ${(100 * changed).toFixed(3)}% of the pixels changed`);
+    await slideTo(page, 1.5);
+    await snapshot(page, 'sphere-middle-again');
+    assert.equal(await differingFraction(page, 'sphere-middle', 'sphere-middle-again'), 0);
+  });
+});

@@ -4,7 +4,11 @@
 //                      `foliate view` to turn into regrasp.html;
 //   dual_cell.html     the page of a two-arm hand-over plan in a test cell
 //                      built in code (fixture_scenes.hpp), written through the
-//                      library with the page template TEMPLATE.
+//                      library with the page template TEMPLATE;
+//   tracked_plan.json  the robot of scenes/regrasp.yaml standing still while
+//                      an extra obstacle (a sphere, the plan's
+//                      obstacle_tracks) crosses the scene, for `foliate view`
+//                      to turn into tracked.html.
 // Usage: viewer_fixture OUT_DIR TEMPLATE
 #include <filesystem>
 #include <fstream>
@@ -31,6 +35,9 @@ int main(int argc, char** argv) {
         foliate::load_scene(std::string(FOLIATE_SOURCE_DIR) + "/scenes/regrasp.yaml");
     foliate::write_plan_file(foliate::test::make_pick_place_plan(regrasp, "ch3-1", false),
                              out_dir + "/regrasp_plan.json");
+
+    foliate::write_plan_file(foliate::test::make_tracked_plan(regrasp, "ch3-1"),
+                             out_dir + "/tracked_plan.json");
 
     std::ifstream in(template_path, std::ios::binary);
     if (!in) throw foliate::InputError(template_path, "template", "cannot read (run scripts/build-viewer)");

@@ -366,6 +366,12 @@ function start() {
         const found = viewer.objects.find((o) => o.entry.name === name);
         return found ? found.group.position.toArray() : null;
       },
+      // World position of an obstacle as drawn: scene obstacles, those on
+      // moving frames, and the extra obstacles of a plan's obstacle_tracks.
+      obstaclePosition: (name) => {
+        const found = viewer.obstacles.find((o) => o.entry.name === name);
+        return found ? found.group.position.toArray() : null;
+      },
       segments: viewer.bundle.segments,
       transitions: viewer.bundle.transitions,
     });

@@ -112,7 +112,8 @@ int run_view(const ViewOptions& options) {
   }
   const std::string page_template = read_file(template_path, "template");
 
-  const nlohmann::json bundle = make_view_bundle(scene, plan, options.plan_path, options.settings);
+  const nlohmann::json bundle =
+      make_view_bundle(scene, plan, options.plan_path, options.settings, plan.obstacle_tracks);
   const std::string page = render_view_page(page_template, template_path, bundle);
 
   std::ofstream out(options.output_path, std::ios::binary | std::ios::trunc);

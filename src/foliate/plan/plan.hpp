@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "foliate/core/types.hpp"
+#include "foliate/model/collision_shape.hpp"
 #include "foliate/scene/world_state.hpp"
 
 namespace foliate {
@@ -36,6 +37,19 @@ struct Segment {
   nlohmann::json producer = nlohmann::json::object();  // what produced it (controller spec, skill params)
 };
 
+/// A body that is not part of the scene and whose world pose over time is
+/// known only as samples: an obstacle a disturbance moved through an
+/// execution (exec: the tracked sphere). Between samples the pose is
+/// interpolated linearly (slerp for the rotation) and held constant before
+/// the first and after the last. The viewer draws it; the validator does not
+/// check against it.
+struct ObstacleTrack {
+  std::string name;
+  std::vector<CollisionShape> shapes;  // in the body frame
+  std::vector<double> times;           // [s], non-decreasing, at least one
+  std::vector<Iso3> poses;             // T_world_body at each time
+};
+
 struct Plan {
   static constexpr int kFormatVersion = 1;
 
@@ -50,6 +64,9 @@ struct Plan {
   std::vector<Segment> segments;
   double cost = 0.0;
   nlohmann::json stats = nlohmann::json::object();  // planner statistics
+  /// Extra obstacles with their recorded motion (execution logs); empty for
+  /// planners' plans. Optional in the JSON ("obstacle_tracks").
+  std::vector<ObstacleTrack> obstacle_tracks;
 
   /// Number of attachment changes between consecutive segments.
   int transitions() const;

@@ -25,6 +25,35 @@ json vector_to_json(const VecX& v) {
   return out;
 }
 
+json shape_to_json(const CollisionShape& shape) {
+  json out{{"type", to_string(shape.type)}};
+  switch (shape.type) {
+    case ShapeType::kBox:
+      out["half_extents"] = {shape.half_extents.x(), shape.half_extents.y(), shape.half_extents.z()};
+      break;
+    case ShapeType::kSphere:
+      out["radius"] = shape.radius;
+      break;
+    case ShapeType::kCylinder:
+    case ShapeType::kCapsule:
+      out["radius"] = shape.radius;
+      out["length"] = shape.length;
+      break;
+  }
+  out["origin"] = pose_to_json(shape.origin);
+  return out;
+}
+
+json track_to_json(const ObstacleTrack& track) {
+  json shapes = json::array();
+  for (const auto& shape : track.shapes) shapes.push_back(shape_to_json(shape));
+  json samples = json::array();
+  for (std::size_t i = 0; i < track.times.size() && i < track.poses.size(); ++i) {
+    samples.push_back(json{{"t", track.times[i]}, {"pose", pose_to_json(track.poses[i])}});
+  }
+  return json{{"name", track.name}, {"shapes", std::move(shapes)}, {"samples", std::move(samples)}};
+}
+
 // Reading: every accessor names the JSON path of the field it reads.
 class Reader {
  public:
@@ -69,6 +98,51 @@ class Reader {
     Iso3 out;
     if (!pose_from_xyz_wxyz(xyz, {q[0], q[1], q[2], q[3]}, out)) fail(path + ".quat_wxyz", "quaternion is not unit length");
     return out;
+  }
+
+  double positive(const json& value, const std::string& path) const {
+    const double x = number(value, path);
+    if (!(x > 0.0)) fail(path, "must be positive, got " + std::to_string(x));
+    return x;
+  }
+
+  CollisionShape shape(const json& value, const std::string& path) const {
+    const std::string type = string(member(value, "type", path), path + ".type");
+    const Iso3 origin =
+        value.contains("origin") ? pose(value["origin"], path + ".origin") : Iso3(Iso3::Identity());
+    auto dimension = [&](const char* key) { return positive(member(value, key, path), path + "." + key); };
+    if (type == "box") {
+      const VecX h = vector(member(value, "half_extents", path), path + ".half_extents", 3);
+      for (int i = 0; i < 3; ++i) {
+        if (!(h[i] > 0.0)) fail(path + ".half_extents[" + std::to_string(i) + "]", "must be positive");
+      }
+      return CollisionShape::box(h, origin);
+    }
+    if (type == "sphere") return CollisionShape::sphere(dimension("radius"), origin);
+    if (type == "cylinder") return CollisionShape::cylinder(dimension("radius"), dimension("length"), origin);
+    if (type == "capsule") return CollisionShape::capsule(dimension("radius"), dimension("length"), origin);
+    fail(path + ".type", "unknown shape type '" + type + "' (box, sphere, cylinder, capsule)");
+  }
+
+  ObstacleTrack track(const json& value, const std::string& path) const {
+    ObstacleTrack t;
+    t.name = string(member(value, "name", path), path + ".name");
+    if (t.name.empty()) fail(path + ".name", "must not be empty");
+    const json& shapes = member(value, "shapes", path);
+    if (!shapes.is_array() || shapes.empty()) fail(path + ".shapes", "expected a non-empty array of shapes");
+    for (std::size_t i = 0; i < shapes.size(); ++i) {
+      t.shapes.push_back(shape(shapes[i], path + ".shapes[" + std::to_string(i) + "]"));
+    }
+    const json& samples = member(value, "samples", path);
+    if (!samples.is_array() || samples.empty()) fail(path + ".samples", "expected a non-empty array");
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      const std::string sp = path + ".samples[" + std::to_string(i) + "]";
+      const double time = number(member(samples[i], "t", sp), sp + ".t");
+      if (!t.times.empty() && time < t.times.back()) fail(sp + ".t", "time goes back");
+      t.times.push_back(time);
+      t.poses.push_back(pose(member(samples[i], "pose", sp), sp + ".pose"));
+    }
+    return t;
   }
 
   Attachment attachment(const json& value, const std::string& path) const {
@@ -117,21 +191,29 @@ json plan_to_json(const Plan& plan) {
                             {"producer", segment.producer},
                             {"samples", std::move(samples)}});
   }
-  return json{{"format", "foliate-plan"},
-              {"version", Plan::kFormatVersion},
-              {"scene", plan.scene},
-              {"scene_hash", plan.scene_hash},
-              {"task", plan.task},
-              {"planner", plan.planner},
-              {"seed", plan.seed},
-              {"timed", plan.timed},
-              {"coordinates", plan.coordinates},
-              {"objects", plan.objects},
-              {"cost", plan.cost},
-              {"transitions", plan.transitions()},
-              {"duration", plan.duration()},
-              {"stats", plan.stats},
-              {"segments", std::move(segments)}};
+  json out{{"format", "foliate-plan"},
+           {"version", Plan::kFormatVersion},
+           {"scene", plan.scene},
+           {"scene_hash", plan.scene_hash},
+           {"task", plan.task},
+           {"planner", plan.planner},
+           {"seed", plan.seed},
+           {"timed", plan.timed},
+           {"coordinates", plan.coordinates},
+           {"objects", plan.objects},
+           {"cost", plan.cost},
+           {"transitions", plan.transitions()},
+           {"duration", plan.duration()},
+           {"stats", plan.stats},
+           {"segments", std::move(segments)}};
+  // Written only when present, so plans without extra obstacles keep the
+  // format they always had.
+  if (!plan.obstacle_tracks.empty()) {
+    json tracks = json::array();
+    for (const auto& track : plan.obstacle_tracks) tracks.push_back(track_to_json(track));
+    out["obstacle_tracks"] = std::move(tracks);
+  }
+  return out;
 }
 
 Plan plan_from_json(const json& j, const std::string& source) {
@@ -205,6 +287,12 @@ Plan plan_from_json(const json& j, const std::string& source) {
       segment.samples.push_back(std::move(s));
     }
     plan.segments.push_back(std::move(segment));
+  }
+  if (auto it = j.find("obstacle_tracks"); it != j.end()) {
+    if (!it->is_array()) r.fail("obstacle_tracks", "expected an array");
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      plan.obstacle_tracks.push_back(r.track((*it)[i], "obstacle_tracks[" + std::to_string(i) + "]"));
+    }
   }
   return plan;
 }

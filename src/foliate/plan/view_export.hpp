@@ -25,17 +25,6 @@ struct ViewSettings {
   int max_samples = 20000;
 };
 
-/// A body whose world pose over time is known only as samples, e.g. an
-/// obstacle moved by a disturbance in an execution log. Between samples the
-/// pose is interpolated linearly (slerp for the rotation), and held constant
-/// before the first and after the last.
-struct ObstacleTrack {
-  std::string name;
-  std::vector<CollisionShape> shapes;  // in the body frame
-  std::vector<double> times;           // [s], non-decreasing, at least one
-  std::vector<Iso3> poses;             // T_world_body at each time
-};
-
 /// Checks that `plan` was made in `scene`: same scene hash, coordinates and
 /// objects known to the scene, attachments that name existing parents,
 /// samples of the right size with non-decreasing times. Throws
@@ -43,8 +32,10 @@ struct ObstacleTrack {
 void check_plan_fits_scene(const Scene& scene, const Plan& plan, const std::string& plan_source);
 
 /// The view bundle of `plan` in `scene` (docs/viewer.md). Reads every robot's
-/// URDF text from RobotInfo::urdf_path. Throws InputError for a plan that does
-/// not fit the scene (check_plan_fits_scene), an unreadable URDF or a
+/// URDF text from RobotInfo::urdf_path. `extra_obstacles` (ObstacleTrack,
+/// plan.hpp; `foliate view` passes the plan's obstacle_tracks) are drawn as
+/// obstacles moving along their samples. Throws InputError for a plan that
+/// does not fit the scene (check_plan_fits_scene), an unreadable URDF or a
 /// malformed track.
 nlohmann::json make_view_bundle(const Scene& scene, const Plan& plan, const std::string& plan_source,
                                 const ViewSettings& settings = {},
