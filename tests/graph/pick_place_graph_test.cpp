@@ -158,9 +158,61 @@ TEST(PickPlaceGraph, ConveyorSurfaceGivesModes) {
   const Scene& scene = shipped_scene("ch4-5.yaml");
   const ConstraintGraph graph = build_pick_place_graph(scene);
   EXPECT_EQ(graph.modes().size(), 3u * 6u + 2u * 6u);
+  for (const GraphMode& m : graph.modes()) {
+    // Placed: 2 grippers x 5 grasps; grasped: 3 surfaces x 5 faces and 5 hand-overs.
+    EXPECT_EQ(m.neighbours.size(), m.attachments[0].kind == AttachmentKind::kPlaced ? 10u : 20u) << m.name;
+  }
+  EXPECT_EQ(graph.scene().surfaces[2].frame, "belt");
   const int start = graph.find_mode(scene.find_task("ch4-5")->start.attachments);
   ASSERT_GE(start, 0);
   EXPECT_EQ(graph.mode(start).name, "cube@conveyor/bottom");
+}
+
+// Two objects (tests/data/scenes/expr_dual_arm.yaml): the cube has 3
+// surfaces x 6 faces + 2 hands x 6 grasps = 30 attachments, the can 3 x 2
+// + 2 x 2 = 10 and its fixed start on the shuttle (task `holding`) = 11.
+// Of the 330 combinations, 2 hands x 6 x 2 hold both objects in one hand:
+// 306 modes. A mode change changes one object's attachment.
+TEST(PickPlaceGraph, TwoObjectsMakeProductModes) {
+  const Scene scene = load_scene(testing::test_scene_path("expr_dual_arm.yaml"));
+  const ConstraintGraph graph = build_pick_place_graph(scene);
+  EXPECT_EQ(graph.modes().size(), 306u);
+  auto neighbours = [&](const std::string& name) {
+    return graph.mode(graph.mode_index(name)).neighbours.size();
+  };
+  // Both resting: the cube's 2 x 5 grasps, the can's 2 x 2 (neither can
+  // grasp approaches through its bottom face).
+  EXPECT_EQ(neighbours("cube@table/bottom+can@plate/bottom"), 14u);
+  // Both held, one per hand: each can be put down (3 x 5 and 3 x 2), no
+  // hand-over (the other hand is busy).
+  EXPECT_EQ(neighbours("cube@left_hand/top+can@right_hand/side"), 21u);
+  // The can fixed to the shuttle never changes; the cube: 15 placements and
+  // 5 hand-overs.
+  EXPECT_EQ(neighbours("cube@left_hand/top+can@fixed:shuttle"), 20u);
+  EXPECT_EQ(graph.mode(graph.find_mode(scene.find_task("holding")->start.attachments)).name,
+            "cube@left_hand/top+can@fixed:shuttle");
+  EXPECT_EQ(graph.mode(graph.find_mode(scene.find_task("carried")->start.attachments)).name,
+            "cube@tray/bottom+can@right_hand/side");
+  expect_symmetric(graph);
+
+  // Entering a mode drives to the rows of the object that changes only:
+  // the can stays in the right hand while the left one picks the cube.
+  const int from = graph.mode_index("cube@table/bottom+can@right_hand/side");
+  const int to = graph.mode_index("cube@left_hand/top+can@right_hand/side");
+  const GraphMode& target = graph.mode(to);
+  ASSERT_EQ(target.constraints.size(), 1u);
+  EXPECT_EQ(graph.constraint(target.constraints[0]).name(), "grasp.right_hand.can.side");
+  ASSERT_EQ(target.alternatives.size(), 4u);
+  EXPECT_EQ(graph.entering(from, to, 1), target.alternatives[1]);
+  EXPECT_EQ(graph.subject(target.alternatives[1][0]), 0);
+  EXPECT_EQ(graph.subject(target.constraints[0]), 1);
+  // Both objects changing at once is no mode change; one hand holding both is no mode.
+  EXPECT_THROW(graph.entering(from, graph.mode_index("cube@left_hand/top+can@table/bottom")), UsageError);
+  EXPECT_THROW(graph.mode_index("cube@left_hand/top+can@left_hand/side"), InputError);
+
+  PickPlaceGraphSettings small;
+  small.max_modes = 305;
+  EXPECT_THROW(build_pick_place_graph(scene, small), InputError);
 }
 
 // Every mode's entering constraints hold at a state built to satisfy them:

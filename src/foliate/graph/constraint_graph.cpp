@@ -103,6 +103,11 @@ int ConstraintGraph::constraint_index(std::string_view name, const std::string& 
                    "unknown constraint '" + std::string(name) + "' (known: " + known + ")");
 }
 
+int ConstraintGraph::find_constraint(std::string_view name) const {
+  const auto it = impl_->constraint_by_name.find(name);
+  return it == impl_->constraint_by_name.end() ? -1 : it->second;
+}
+
 const std::vector<int>& ConstraintGraph::shared() const { return impl_->shared; }
 const std::vector<int>& ConstraintGraph::controllable() const { return impl_->controllable; }
 const ControlBounds& ConstraintGraph::control_bounds() const { return impl_->bounds; }

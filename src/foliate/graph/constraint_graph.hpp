@@ -92,6 +92,8 @@ class ConstraintGraph {
   /// Index of the constraint called `name`; InputError(scene file, field,
   /// "unknown constraint ...") if none.
   int constraint_index(std::string_view name, const std::string& field = "constraint") const;
+  /// Index of the constraint called `name`, -1 if none.
+  int find_constraint(std::string_view name) const;
   const std::vector<int>& shared() const;        // indices of the constraints every mode holds
   const std::vector<int>& controllable() const;  // q indices u drives, in u order
   const ControlBounds& control_bounds() const;

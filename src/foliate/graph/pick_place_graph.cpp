@@ -2,17 +2,15 @@
 // the product of every object's attachments, their entering constraints
 // and the neighbours that change one object's attachment
 // (docs/constraint-graph.md, "The generated graph").
-#include <cmath>
 #include <map>
-#include <numbers>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "foliate/core/error.hpp"
-#include "foliate/expr/contact_constraints.hpp"
+#include "foliate/graph/attachment_constraints.hpp"
 #include "foliate/graph/constraint_graph.hpp"
+#include "foliate/graph/scene_declarations.hpp"
 
 namespace foliate {
 namespace {
@@ -30,44 +28,19 @@ struct Option {
   Vec3 approach = Vec3::Zero();                // grasped: approach axis in the object frame
 };
 
-// "90deg", "-180deg", "22.5deg": an angle in degrees for constraint names.
-std::string degrees(double radians) {
-  const double deg = radians * 180.0 / std::numbers::pi;
-  std::ostringstream out;
-  out.precision(6);
-  out << (std::abs(deg) < 1e-9 ? 0.0 : deg) << "deg";
-  return out.str();
-}
-
-// Placement of object o with face f on surface s, with region rows for the
-// bounding rectangle of the surface's regions (none without regions).
-Constraint placement_rows(ExpressionGraph& g, int o, int f, int s) {
-  const Surface& surface = g.scene().surfaces[static_cast<std::size_t>(s)];
-  Constraint c = placement_constraint(g, o, f, s, -1);
-  if (surface.regions.empty()) return c;
-  Eigen::Vector2d lo = surface.regions.front().min, hi = surface.regions.front().max;
-  for (const PlacementRegion& r : surface.regions) {
-    lo = lo.cwiseMin(r.min);
-    hi = hi.cwiseMax(r.max);
-  }
-  // The same node placement_constraint built: the object's origin in the
-  // surface frame (identical nodes are merged).
-  const VectorExpr p = g.inverse_transform(g.surface_frame(s), g.position(g.object_frame(o)));
-  c.add_row("region.x", g.component(p, 0), Bounds::between(lo.x(), hi.x()));
-  c.add_row("region.y", g.component(p, 1), Bounds::between(lo.y(), hi.y()));
-  return c;
-}
-
 class Builder {
  public:
   Builder(const Scene& scene, const PickPlaceGraphSettings& settings)
       : scene_(scene), settings_(settings), graph_(scene, settings.collision) {}
 
   ConstraintGraph build() {
-    qualify_names_ = names_clash();
-    for (int o = 0; o < static_cast<int>(scene_.objects.size()); ++o) options_.push_back(options_of(o));
-    enumerate();
-    connect();
+    if (scene_declares_generated_graph(scene_)) {
+      qualify_names_ = names_clash();
+      for (int o = 0; o < static_cast<int>(scene_.objects.size()); ++o) options_.push_back(options_of(o));
+      enumerate();
+      connect();
+    }
+    add_scene_declarations(graph_);
     graph_.validate();
     return std::move(graph_);
   }
@@ -86,7 +59,6 @@ class Builder {
 
   std::vector<Option> options_of(int o) {
     const MovableObject& object = scene_.objects[static_cast<std::size_t>(o)];
-    ExpressionGraph& g = graph_.expressions();
     std::vector<Option> out;
     for (int s = 0; s < static_cast<int>(scene_.surfaces.size()); ++s) {
       for (int f = 0; f < static_cast<int>(object.faces.size()); ++f) {
@@ -97,7 +69,7 @@ class Builder {
         option.label = object.name + "@" + (qualify_names_ ? "surface:" : "") +
                        scene_.surfaces[static_cast<std::size_t>(s)].name + "/" +
                        object.faces[static_cast<std::size_t>(f)].name;
-        option.constraints.push_back(graph_.add_constraint(placement_rows(g, o, f, s), o));
+        option.constraints = attachment_constraints(graph_, o, option.attachment).constraints;
         out.push_back(std::move(option));
       }
     }
@@ -112,19 +84,9 @@ class Builder {
         option.label =
             object.name + "@" + (qualify_names_ ? "gripper:" : "") + gripper.name + "/" + family.name;
         option.approach = family.base.linear().col(2);
-        if (family.angle_step > 0.0) {
-          // Discrete angles (a parallel gripper on a cube): one 6-DOF grasp
-          // per angle, one alternative each.
-          for (int j = 0; j < family.angle_count(); ++j) {
-            const double angle = family.angle_min + j * family.angle_step;
-            const std::string name =
-                "grasp." + gripper.name + "." + object.name + "." + family.name + "@" + degrees(angle);
-            option.alternatives.push_back(
-                {graph_.add_constraint(grasp_constraint(g, gr, o, k, angle, {}, name), o)});
-          }
-        } else {
-          option.constraints.push_back(graph_.add_constraint(grasp_constraint(g, gr, o, k), o));
-        }
+        AttachmentConstraints rows = attachment_constraints(graph_, o, option.attachment);
+        option.constraints = std::move(rows.constraints);
+        option.alternatives = std::move(rows.alternatives);
         out.push_back(std::move(option));
       }
     }

@@ -138,6 +138,20 @@ struct CollisionSettings {
   double contact_tolerance = 1e-4;   // penetration tolerated in touching pairs [m]
 };
 
+/// A part of the scene file that the scene module keeps as plain data
+/// without interpreting it (the `constraint_graph` section, read by
+/// foliate::graph: docs/constraint-graph.md): the YAML node tree, with the
+/// line of every node for error messages.
+struct DocumentNode {
+  enum class Type : unsigned char { kNull, kScalar, kSequence, kMap };
+  Type type = Type::kNull;
+  int line = 0;                     // 1-based line in the scene file (0: unknown)
+  std::string scalar;               // kScalar: the text
+  std::vector<std::string> keys;    // kMap: the keys in document order (no duplicates)
+  std::vector<int> key_lines;       // kMap: the line of each key
+  std::vector<DocumentNode> items;  // kSequence: the items; kMap: the value of each key
+};
+
 struct Scene {
   std::string name;
   std::string source_path;     // the YAML file it came from
@@ -153,6 +167,8 @@ struct Scene {
   std::map<std::string, VecX> named_configurations;
   std::vector<Task> tasks;
   CollisionSettings collision;
+  /// The `constraint_graph` section as written (absent when the file has none).
+  std::optional<DocumentNode> constraint_graph;
 
   std::optional<int> find_object(const std::string& name) const;
   std::optional<int> find_surface(const std::string& name) const;

@@ -530,7 +530,7 @@ class SceneReader {
     const YAML::Node root = parse_yaml(c_, yaml_text);
     Map top(c_, root, "",
             {"name", "robots", "grippers", "frames", "obstacles", "objects", "surfaces", "configurations",
-             "allowed_collisions", "collision", "tasks"});
+             "allowed_collisions", "collision", "tasks", "constraint_graph"});
     scene_.source_path = c_.file;
     scene_.name = name_of(c_, top.need("name"), "name");
     read_robots(top.need("robots"), "robots");
@@ -544,6 +544,10 @@ class SceneReader {
     if (top.has("collision")) read_collision(top.need("collision"), "collision");
     read_object_starts();
     if (top.has("tasks")) read_tasks(top.need("tasks"), "tasks");
+    // Kept, not interpreted: foliate::graph reads it (docs/constraint-graph.md).
+    if (top.has("constraint_graph")) {
+      scene_.constraint_graph = document_of(top.need("constraint_graph"), "constraint_graph", 0);
+    }
     scene_.hash = hasher_.hex_digest();
     return std::move(scene_);
   }
@@ -1098,6 +1102,41 @@ class SceneReader {
         default_starts_.push_back(std::nullopt);
       }
     }
+  }
+
+  // --- sections kept for higher modules ---------------------------------------
+  DocumentNode document_of(const YAML::Node& node, const std::string& field, int depth) const {
+    constexpr int kMaxDepth = 32;
+    if (depth > kMaxDepth) {
+      fail(c_, node, field, "nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    }
+    DocumentNode out;
+    out.line = line_of(node);
+    switch (node.Type()) {
+      case YAML::NodeType::Scalar:
+        out.type = DocumentNode::Type::kScalar;
+        out.scalar = node.Scalar();
+        break;
+      case YAML::NodeType::Sequence:
+        out.type = DocumentNode::Type::kSequence;
+        seq(c_, node, field);
+        for (std::size_t i = 0; i < node.size(); ++i) {
+          out.items.push_back(document_of(node[i], index(field, i), depth + 1));
+        }
+        break;
+      case YAML::NodeType::Map:
+        out.type = DocumentNode::Type::kMap;
+        for (const Entry& e : map_entries(c_, node, field)) {
+          out.keys.push_back(e.key);
+          out.key_lines.push_back(line_of(e.key_node));
+          out.items.push_back(document_of(e.value, join(field, e.key), depth + 1));
+        }
+        break;
+      default:
+        out.type = DocumentNode::Type::kNull;
+        break;
+    }
+    return out;
   }
 
   // --- tasks ----------------------------------------------------------------
