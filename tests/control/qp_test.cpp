@@ -509,6 +509,11 @@ TEST(DenseQp, NonPositiveDefiniteHessians) {
   EXPECT_EQ(r.x, VecX::Zero(3));
   p.H = MatX::Identity(3, 3);
   EXPECT_EQ(solver.solve(p, r), QpStatus::kOptimal);
+  // Badly scaled is not singular: the test is relative to each diagonal entry.
+  p.H = MatX::Zero(3, 3);
+  p.H.diagonal() << 1e-8, 1.0, 1e8;
+  EXPECT_EQ(solver.solve(p, r), QpStatus::kOptimal) << r.reason();
+  EXPECT_TRUE(satisfies_kkt(p, r));
 }
 
 TEST(DenseQp, BadDataIsAStatusWithReason) {

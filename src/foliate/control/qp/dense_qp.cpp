@@ -22,6 +22,9 @@ constexpr double kPivotTolerance = 1e-13;
 // Multipliers above -kMultiplierTolerance * max(1, max |u|) count as
 // non-negative (rounding of a multiplier that is zero).
 constexpr double kMultiplierTolerance = 1e-12;
+// Active-row residuals above this fraction of the feasibility tolerance
+// get a step of iterative refinement.
+constexpr double kRefinementThreshold = 1e-3;
 
 [[gnu::format(printf, 2, 3)]] void set_reason(QpResult& result, const char* format, ...) {
   std::va_list args;
@@ -127,6 +130,8 @@ void DenseQpSolver::resize(int n, int m) {
   z_ = VecX::Zero(n);
   r_ = VecX::Zero(n);
   u_ = VecX::Zero(n + 1);
+  tau_ = VecX::Zero(n);
+  j0_diagonal_ = VecX::Zero(n);
   np_ = VecX::Zero(n);
   work_ = VecX::Zero(n);
   Ax_ = VecX::Zero(m);
@@ -261,8 +266,96 @@ bool DenseQpSolver::factor_hessian(const MatX& H, QpResult& result) {
     y[c] = 1.0;
     L_.topLeftCorner(c + 1, c + 1).triangularView<Eigen::Lower>().transpose().solveInPlace(y);
   }
+  hessian_diagonal_ = true;
+  for (int j = 0; j < n_ && hessian_diagonal_; ++j) {
+    for (int i = 0; i < n_; ++i) {
+      if (i != j && H(i, j) != 0.0) {
+        hessian_diagonal_ = false;
+        break;
+      }
+    }
+  }
+  j0_diagonal_ = J0_.diagonal();
   factor_valid_ = true;
   return true;
+}
+
+// The start set is factored at once rather than added one Givens-updated
+// constraint at a time (about half the arithmetic): Householder QR of
+// M = J0^T N, one column per candidate (R_ holds R above its diagonal and
+// the reflectors' essential parts below), skipping a candidate whose
+// component outside the span of the accepted ones is below the dependency
+// tolerance (the test of add_active); then J = J0 H_0 ... H_{q-1}.
+void DenseQpSolver::start_column(const QpProblem& problem, int k, double sign, bool equality) {
+  if (q_ == n_) return;
+  const int q = q_;
+  auto c = R_.col(q);
+  if (hessian_diagonal_) {
+    if (k < n_) {
+      c.setZero();
+      c[k] = sign * j0_diagonal_[k];
+    } else {
+      c = sign * problem.A.row(k - n_).transpose().cwiseProduct(j0_diagonal_);
+    }
+  } else if (k < n_) {
+    c = sign * J0_.row(k).transpose();
+  } else {
+    np_ = sign * problem.A.row(k - n_).transpose();
+    c.noalias() = J0_.transpose() * np_;
+  }
+  const double norm = c.norm();
+  for (int j = 0; j < q; ++j) apply_reflector(j, c);
+  const double outside = c.tail(n_ - q).norm();
+  if (!(outside > settings_.dependency_tolerance * norm)) return;
+  // Reflector mapping c[q..n) onto beta e_q (LAPACK's dlarfg convention).
+  const double alpha = c[q];
+  const double beta = alpha >= 0.0 ? -outside : outside;
+  // Only an exactly zero tail is left alone: a tail below rounding of alpha
+  // still has to move into J2 (it is all that separates nearly parallel
+  // normals).
+  if (q + 1 == n_ || c.tail(n_ - q - 1).squaredNorm() == 0.0) {
+    tau_[q] = 0.0;
+  } else {
+    tau_[q] = (beta - alpha) / beta;
+    c.tail(n_ - q - 1) /= alpha - beta;
+    c[q] = beta;
+  }
+  active_id_[q] = k;
+  active_sign_[q] = sign;
+  active_eq_[q] = equality ? 1 : 0;
+  u_[q] = 0.0;
+  position_[k] = q;
+  q_ = q + 1;
+}
+
+// v <- H_j v with H_j = I - tau_j [1; e_j] [1; e_j]^T acting on v[j..n).
+template <typename Vector>
+void DenseQpSolver::apply_reflector(int j, Vector&& v) const {
+  if (tau_[j] == 0.0) return;
+  const auto essential = R_.col(j).tail(n_ - j - 1);
+  const double w = tau_[j] * (v[j] + essential.dot(v.tail(n_ - j - 1)));
+  v[j] -= w;
+  v.tail(n_ - j - 1) -= w * essential;
+}
+
+void DenseQpSolver::ensure_explicit_j() {
+  if (j_explicit_) return;
+  form_j_from_reflectors();
+  j_explicit_ = true;
+}
+
+void DenseQpSolver::form_j_from_reflectors() {
+  J_ = J0_;
+  for (int j = 0; j < q_; ++j) {
+    if (tau_[j] == 0.0) continue;
+    const int len = n_ - j - 1;
+    const auto v = R_.col(j).tail(len);
+    z_ = J_.col(j);
+    if (len > 0) z_.noalias() += J_.rightCols(len) * v;
+    z_ *= tau_[j];
+    J_.col(j) -= z_;
+    if (len > 0) J_.rightCols(len).noalias() -= z_ * v.transpose();
+  }
 }
 
 double DenseQpSolver::constraint_value(const QpProblem& problem, int k) const {
@@ -348,12 +441,71 @@ void DenseQpSolver::primal_dual_from_active(const QpProblem& problem) {
   }
   auto y1 = work_.head(q);
   R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().transpose().solveInPlace(y1);
-  z_.noalias() = J_.transpose() * problem.g;
-  r_.head(q) = y1;
-  r_.tail(n_ - q) = -z_.tail(n_ - q);
-  x_.noalias() = J_ * r_;
-  u_.head(q) = y1 + z_.head(q);
-  R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(u_.head(q));
+  if (!j_explicit_) {
+    // The same with J = J0 Q and Q kept as its reflectors: O(n q) instead
+    // of forming J, which a warm start whose working set stays never needs.
+    if (hessian_diagonal_) {
+      z_ = problem.g.cwiseProduct(j0_diagonal_);
+    } else {
+      z_.noalias() = J0_.transpose() * problem.g;
+    }
+    for (int j = 0; j < q; ++j) apply_reflector(j, z_);  // z = Q^T J0^T g = J^T g
+    r_.head(q) = y1;
+    r_.tail(n_ - q) = -z_.tail(n_ - q);
+    for (int j = q - 1; j >= 0; --j) apply_reflector(j, r_);
+    if (hessian_diagonal_) {
+      x_ = r_.cwiseProduct(j0_diagonal_);
+    } else {
+      x_.noalias() = J0_ * r_;
+    }
+    u_.head(q) = y1 + z_.head(q);
+    R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(u_.head(q));
+  } else {
+    z_.noalias() = J_.transpose() * problem.g;
+    r_.head(q) = y1;
+    r_.tail(n_ - q) = -z_.tail(n_ - q);
+    x_.noalias() = J_ * r_;
+    u_.head(q) = y1 + z_.head(q);
+    R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(u_.head(q));
+  }
+  refine_on_active_set(problem);
+}
+
+// One step of iterative refinement on the active rows. The formulas above
+// are backward stable, but where R is ill-conditioned (normals nearly
+// parallel in the H^-1 metric, badly scaled H) the active rows keep
+// residuals: with res = b - N1^T x, y1 += R^-T res moves x by J1 R^-T res
+// and u by R^-1 R^-T res; the part J2^T of x is untouched.
+void DenseQpSolver::refine_on_active_set(const QpProblem& problem) {
+  const int q = q_;
+  if (q == 0) return;
+  bool needed = false;
+  for (int i = 0; i < q; ++i) {
+    const int k = active_id_[i];
+    const double b = active_sign_[i] > 0.0 ? lo_[k] : -hi_[k];
+    work_[i] = b - active_sign_[i] * constraint_value(problem, k);
+    // Residuals far below the feasibility tolerance are left as they are.
+    needed = needed || std::abs(work_[i]) > kRefinementThreshold * settings_.feasibility_tolerance *
+                                                std::max(1.0, std::abs(b));
+  }
+  if (!needed) return;
+  auto delta = work_.head(q);
+  R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().transpose().solveInPlace(delta);
+  if (j_explicit_) {
+    x_.noalias() += J_.leftCols(q) * delta;
+  } else {
+    r_.head(q) = delta;
+    r_.tail(n_ - q).setZero();
+    for (int j = q - 1; j >= 0; --j) apply_reflector(j, r_);
+    if (hessian_diagonal_) {
+      x_ += r_.cwiseProduct(j0_diagonal_);
+    } else {
+      x_.noalias() += J0_ * r_;
+    }
+  }
+  r_.head(q) = delta;
+  R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r_.head(q));
+  u_.head(q) += r_.head(q);
 }
 
 // x and u from the working set, then the most negative inequality
@@ -374,6 +526,7 @@ bool DenseQpSolver::settle_on_active_set(const QpProblem& problem, int& iteratio
     }
     if (worst < 0) break;
     if (iterations >= settings_.max_iterations) return false;
+    ensure_explicit_j();
     drop_active(worst);
     ++iterations;
   }
@@ -476,28 +629,21 @@ QpStatus DenseQpSolver::solve(const QpProblem& problem, QpResult& result, const 
   }
 
   // Start set: every equality, then (warm) the previous working set.
-  J_ = J0_;
   q_ = 0;
   std::fill(position_.begin(), position_.end(), -1);
   for (int k = 0; k < n_ + m_; ++k) {
-    if (lo_[k] == hi_[k]) {
-      load_step_data(problem, k, 1.0);
-      add_active(k, 1.0, true, 0.0);
-    }
+    if (lo_[k] == hi_[k]) start_column(problem, k, 1.0, true);
   }
   if (warm) {
     for (int k = 0; k < n_ + m_; ++k) {
       if (lo_[k] == hi_[k]) continue;
       const QpActivity activity = k < n_ ? result.bound_status[static_cast<std::size_t>(k)]
                                          : result.constraint_status[static_cast<std::size_t>(k - n_)];
-      double sign = 0.0;
-      if (activity == QpActivity::kLower && lo_[k] > -kInf) sign = 1.0;
-      if (activity == QpActivity::kUpper && hi_[k] < kInf) sign = -1.0;
-      if (sign == 0.0 || q_ == n_) continue;
-      load_step_data(problem, k, sign);
-      add_active(k, sign, false, 0.0);
+      if (activity == QpActivity::kLower && lo_[k] > -kInf) start_column(problem, k, 1.0, false);
+      if (activity == QpActivity::kUpper && hi_[k] < kInf) start_column(problem, k, -1.0, false);
     }
   }
+  j_explicit_ = false;  // formed when the working set first changes
   // Dual feasibility of the warm start.
   int iterations = 0;
   if (!settle_on_active_set(problem, iterations)) {
@@ -545,7 +691,8 @@ QpStatus DenseQpSolver::solve(const QpProblem& problem, QpResult& result, const 
       // only up to rounding (large steps along nearly dependent normals
       // drift most): x and u are recomputed from the working set once, and
       // checked again.
-      if (polished) break;
+      // Without an explicit J no step was taken: x is the exact one.
+      if (polished || !j_explicit_) break;
       polished = true;
       x_before_ = x_;
       const int before = iterations;
@@ -560,6 +707,7 @@ QpStatus DenseQpSolver::solve(const QpProblem& problem, QpResult& result, const 
       continue;
     }
     polished = false;
+    ensure_explicit_j();
 
     const double rhs = p_sign > 0.0 ? lo_[p] : -hi_[p];
     const bool p_equality = lo_[p] == hi_[p];

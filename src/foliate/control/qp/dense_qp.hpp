@@ -124,9 +124,15 @@ class DenseQpSolver {
   // Constraint k: bound k (k < n) or row k - n, at side sign (+1: lower, -1: upper).
   double constraint_value(const QpProblem& problem, int k) const;
   void load_step_data(const QpProblem& problem, int k, double sign);  // d_ = J^T n+
+  void start_column(const QpProblem& problem, int k, double sign, bool equality);
+  void form_j_from_reflectors();
+  void ensure_explicit_j();
+  template <typename Vector>
+  void apply_reflector(int j, Vector&& v) const;
   bool add_active(int k, double sign, bool equality, double multiplier);
   void drop_active(int position);
   void primal_dual_from_active(const QpProblem& problem);
+  void refine_on_active_set(const QpProblem& problem);
   bool settle_on_active_set(const QpProblem& problem, int& iterations);
   void finish(const QpProblem& problem, QpResult& result, QpStatus status);
 
@@ -134,17 +140,21 @@ class DenseQpSolver {
   int n_ = -1;
   int m_ = -1;
   bool factor_valid_ = false;
+  bool hessian_diagonal_ = false;  // of the last factored H: J0 is diagonal too
+  bool j_explicit_ = false;        // J_ formed; else J = J0 Q with Q as the reflectors in R_, tau_
 
   MatX J0_;  // L^-T of the last factored H (upper triangular)
-  MatX L_;   // Cholesky factor scratch
-  MatX J_;   // L^-T Q
-  MatX R_;   // upper triangular, top-left q x q used
+  VecX j0_diagonal_;
+  MatX L_;  // Cholesky factor scratch
+  MatX J_;  // L^-T Q
+  MatX R_;  // upper triangular, top-left q x q used
   VecX x_;
   VecX x_before_;                    // x before the final recomputation from the working set
   VecX d_;                           // J^T n+
   VecX z_;                           // primal step direction
   VecX r_;                           // dual step direction (first q entries)
   VecX u_;                           // multipliers of the active set (first q entries)
+  VecX tau_;                         // Householder coefficients of the start set's factorisation
   VecX np_;                          // oriented normal of the constraint being added
   VecX work_;                        // n scratch
   VecX Ax_;                          // m
