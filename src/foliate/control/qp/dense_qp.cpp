@@ -197,7 +197,10 @@ bool DenseQpSolver::check_data(const QpProblem& problem, QpResult& result) {
     }
   }
   if (m_ == 0) return true;
-  row_norm_ = problem.A.rowwise().norm();
+  // Column by column: contiguous in Eigen's column-major A.
+  row_norm_.setZero();
+  for (int j = 0; j < n_; ++j) row_norm_ += problem.A.col(j).cwiseAbs2();
+  row_norm_ = row_norm_.cwiseSqrt();
   if (!row_norm_.allFinite()) {
     for (int j = 0; j < n_; ++j) {
       for (int i = 0; i < m_; ++i) {
