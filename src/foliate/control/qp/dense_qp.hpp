@@ -10,8 +10,10 @@
 // (or from a warm working set), add the most violated constraint, drop
 // constraints whose multiplier would turn negative. The factorisation
 // J = L^-T Q (H = L L^T; L^-1 N = Q [R; 0] for the active normals N) is
-// updated with Givens rotations on every add and drop. docs/qp.md has the
-// method, its tolerances and the measured speed and accuracy.
+// updated with Givens rotations on every add and drop; the start set of a
+// solve is factored by one Householder QR, and J formed from it only once
+// the working set changes. docs/qp.md has the method, its tolerances and
+// the measured speed and accuracy.
 #include <array>
 #include <cstdint>
 #include <string_view>
