@@ -17,6 +17,8 @@
 #include "foliate/core/random.hpp"
 #include "foliate/expr/constraint_set.hpp"
 #include "foliate/graph/constraint_graph.hpp"
+#include "foliate/model/analytic_ik.hpp"
+#include "foliate/model/kinematics.hpp"
 #include "foliate/scene/collision_checker.hpp"
 #include "foliate/scene/scene_loader.hpp"
 
@@ -29,11 +31,34 @@ inline const Scene& shipped_scene(const std::string& name) {
   return *slot;
 }
 
-/// The generated pick/place graph of a shipped scene (built once).
+/// Activation distance of the distance rows [m]: a row that appears at
+/// distance A to a pair approaching at speed v follows the desired dynamics
+/// without crossing the margin only if v <= s A, s = √K (ζ + √(ζ² − 1)) =
+/// 6.97/s for the seed's gains; the arms reach about 2 m/s, so 0.3 m, not
+/// the expression default of 0.1 m (docs/controllers.md).
+constexpr double kActivation = 0.3;
+
+/// How far below its margin (0) a distance row may end [m]. The desired
+/// dynamics approach a contact asymptotically; with u held over a cycle, the
+/// distance rows' bias a model (the frozen contact, corrected by what the
+/// row did over the last cycle) and their Jacobian kinked at edge contacts,
+/// a controller pressing into a contact may end a little inside: measured
+/// worst 1.3e-4 m over 60 stuck grasps (safety_test with
+/// FOLIATE_TEST_COUNT=60), a few 1e-6 m elsewhere.
+constexpr double kDistanceTolerance = 5e-4;
+/// Joint position and velocity limits are linear rows: no tolerance beyond rounding.
+constexpr double kLimitTolerance = 1e-9;  // [rad | m], [rad/s | m/s]
+
+/// The generated pick/place graph of a shipped scene (built once), with
+/// kActivation.
 inline const ConstraintGraph& shipped_graph(const std::string& name) {
   static std::map<std::string, std::unique_ptr<ConstraintGraph>> cache;
   auto& slot = cache[name];
-  if (!slot) slot = std::make_unique<ConstraintGraph>(build_pick_place_graph(shipped_scene(name)));
+  if (!slot) {
+    PickPlaceGraphSettings settings;
+    settings.collision.activation = kActivation;
+    slot = std::make_unique<ConstraintGraph>(build_pick_place_graph(shipped_scene(name), settings));
+  }
   return *slot;
 }
 
@@ -73,6 +98,46 @@ std::optional<VecX> valid_configuration(const Scene& scene, const CollisionCheck
   return std::nullopt;
 }
 
+/// The analytic IK of the seven-axis arm that carries a gripper.
+class ArmIk {
+ public:
+  ArmIk(const Scene& scene, int gripper)
+      : scene_(scene), gripper_(scene.grippers[static_cast<std::size_t>(gripper)]) {
+    const RobotModel& model = scene.model;
+    const auto& support = model.support(gripper_.link);
+    const int first = model.joint_of_coordinate(support[support.size() - 7]);
+    ik_ = std::make_unique<AnalyticIk>(model, model.link(model.joint(first).parent_link).name,
+                                       model.link(gripper_.link).name);
+  }
+
+  /// Configurations (q0 with the arm's seven joints replaced) that put the
+  /// gripper's grasp frame at T_world_grasp, over `angles` arm angles and
+  /// every branch within the limits, nearest to q0 first.
+  std::vector<VecX> solutions(const VecX& q0, const Iso3& T_world_grasp, int angles = 24) const {
+    RobotData data(scene_.model);
+    compute_kinematics(scene_.model, q0, data);
+    AnalyticIkSolutions found;
+    std::vector<VecX> out;
+    for (int a = 0; a < angles; ++a) {
+      const double psi = -std::numbers::pi + 2.0 * std::numbers::pi * (a + 0.5) / angles;
+      ik_->solve_in_world(data, T_world_grasp * gripper_.grasp_frame.inverse(), psi, found);
+      for (int i = 0; i < found.count; ++i) {
+        VecX q = q0;
+        ik_->set_chain_configuration(found.q[static_cast<std::size_t>(i)], q);
+        out.push_back(std::move(q));
+      }
+    }
+    std::sort(out.begin(), out.end(),
+              [&](const VecX& a, const VecX& b) { return (a - q0).squaredNorm() < (b - q0).squaredNorm(); });
+    return out;
+  }
+
+ private:
+  const Scene& scene_;
+  const Gripper& gripper_;
+  std::unique_ptr<AnalyticIk> ik_;
+};
+
 /// What a trajectory check found: the largest violation of every safety row
 /// (joint position and velocity limits, distance rows) over all samples.
 struct SafetyReport {
@@ -81,28 +146,24 @@ struct SafetyReport {
   double min_distance = 1e9;    // [m] smallest distance row value (margin 0)
   int collisions = 0;           // samples the collision checker rejects
   int samples = 0;
-  std::string where;  // the first collision: "t = ...: a~b"
+  std::string where;    // the first collision: "t = ...: a~b"
+  std::string closest;  // the row of min_distance and its time
 };
 
 /// Checks every sample of a recorded simulation: limits from the model,
-/// distances by the graph's collision constraint evaluated with a large
-/// activation distance (all pairs), and the collision checker. `before`
-/// and `after`: the attachments of samples in the controller's mode and in
-/// the target mode.
+/// distances by the graph's collision constraint (every pair nearer than
+/// its activation distance gives a row, so no pair nearer than that is
+/// missed), and the collision checker. `before` and `after`: the
+/// attachments of samples in the controller's mode and in the target mode.
 inline SafetyReport check_trajectory(const ConstraintGraph& graph, const SimulatedTrajectory& trajectory,
                                      int mode, const std::vector<Attachment>& before,
                                      const std::vector<Attachment>& after) {
   const Scene& scene = graph.scene();
   const VecX lower = scene.model.lower_limits(), upper = scene.model.upper_limits();
   const VecX vmax = scene.model.velocity_limits();
-  const int collision = graph.constraint_index("collision");
-  Constraint all = graph.constraint(collision);
-  DistanceRowSet rows = *all.distance_rows();
-  rows.activation = 1e3;
-  Constraint wide("collision_all_pairs", graph.expressions());
-  wide.set_distance_rows(rows);
-  const ConstraintSet set_before(graph.expressions(), {wide}, graph.controllable(), before);
-  const ConstraintSet set_after(graph.expressions(), {wide}, graph.controllable(), after);
+  const Constraint& collision = graph.constraint(graph.constraint_index("collision"));
+  const ConstraintSet set_before(graph.expressions(), {collision}, graph.controllable(), before);
+  const ConstraintSet set_after(graph.expressions(), {collision}, graph.controllable(), after);
   ConstraintData data_before(set_before), data_after(set_after);
   const CollisionWorkspacePtr ws = graph.checker().make_workspace();
   SafetyReport out;
@@ -118,7 +179,12 @@ inline SafetyReport check_trajectory(const ConstraintGraph& graph, const Simulat
     ConstraintData& data = switched ? data_after : data_before;
     evaluate(switched ? set_after : set_before, q, dq, trajectory.times[k], attachments, data);
     for (int i = 0; i < data.rows.count; ++i)
-      out.min_distance = std::min(out.min_distance, data.rows.value[i]);
+      if (data.rows.value[i] < out.min_distance) {
+        out.min_distance = data.rows.value[i];
+        out.closest =
+            (switched ? set_after : set_before).row_name(data.rows.info[static_cast<std::size_t>(i)]) +
+            " at t = " + std::to_string(trajectory.times[k]);
+      }
     CollisionReport report;
     if (!graph.checker().is_valid(q, attachments, trajectory.times[k], *ws, &report)) {
       if (out.collisions++ == 0) {

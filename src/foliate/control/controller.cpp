@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <sstream>
 #include <utility>
@@ -16,6 +17,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Distance-row slots a QP starts with beyond the fixed rows; a cycle with
 // more rows doubles them (up to every pair).
 constexpr int kInitialDistanceSlots = 32;
+// Longest gap between two cycles [s] over which a distance row's realised
+// acceleration is compared with its model (observe_distance_bias).
+constexpr double kMaxObservedCycle = 0.1;
+// In the fallback, relaxing a row that is exact (joint limits, the mode's
+// own rows) costs this many times more than relaxing a distance row, whose
+// bias is a model (observe_distance_bias) and whose desired dynamics are
+// conservative: when the two conflict, the limits hold.
+constexpr double kExactRowPriority = 100.0;
 
 std::string number_text(double x) {
   std::ostringstream out;
@@ -49,23 +58,31 @@ int initial_capacity(const ConstraintSet& set) {
 }
 
 // Sizes both QPs for the current capacities and writes their constant parts:
-// H, the control bounds, the slack columns of the target and (fallback)
-// safety rows. Forgets the warm start.
+// H, the control bounds, the slack columns of the target rows and, in the
+// fallback, of the safety rows. Forgets the warm start.
+//   qp:          x = [u, ε_target],     rows [bounds B | safety S | target T]
+//   fallback_qp: x = [u, ε_target, s],  rows [bounds B | safety lower sides S | safety upper sides S | target
+//   T]
+// The fallback relaxes safety row i by s_i >= 0 on both sides (rows
+// J u + s_i >= lower_i and J u − s_i <= upper_i) at the cost
+// fallback_weight (c_i s_i + ½ s_i²), c_i = 1 for distance rows and
+// kExactRowPriority for the others (set per cycle in g): an exact penalty,
+// so every row that can hold still holds and only the conflicting ones give
+// way, distance rows first.
 void size_problems(const Controller& c, ControllerData& d) {
   const ControllerParameters& p = c.parameters();
   const ControlBounds& bounds = c.graph().control_bounds();
   const int nu = c.controls();
   const int S = d.safety_capacity, T = d.target_capacity, B = d.bound_rows;
-  const int n = nu + T, m = B + S + T;
+  const int n = nu + T;
   const double wu = p.control_weight + p.zero_velocity_weight +
                     (c.kind() == ControllerKind::kJointTarget ? p.slack_weight : 0.0);
   for (int f = 0; f < 2; ++f) {
     QpProblem& qp = f == 0 ? d.qp : d.fallback_qp;
-    const int nv = f == 0 ? n : n + S;
-    qp = QpProblem(nv, m);
+    qp = f == 0 ? QpProblem(n, B + S + T) : QpProblem(n + S, B + 2 * S + T);
+    const int target_offset = f == 0 ? B + S : B + 2 * S;
     qp.H.diagonal().head(nu).setConstant(wu);
     qp.H.diagonal().segment(nu, T).setConstant(p.slack_weight);
-    if (f == 1) qp.H.diagonal().tail(S).setConstant(p.fallback_weight);
     if (c.box_bounds()) {
       qp.lb.head(nu) = -bounds.k;
       qp.ub.head(nu) = bounds.k;
@@ -74,39 +91,62 @@ void size_problems(const Controller& c, ControllerData& d) {
       qp.lbA.head(B) = -bounds.k - bounds.c;
       qp.ubA.head(B) = bounds.k - bounds.c;
     }
-    for (int j = 0; j < T; ++j) qp.A(B + S + j, nu + j) = -1.0;
+    for (int j = 0; j < T; ++j) qp.A(target_offset + j, nu + j) = -1.0;
     if (f == 1) {
-      for (int i = 0; i < S; ++i) qp.A(B + i, n + i) = -1.0;
+      qp.H.diagonal().tail(S).setConstant(p.fallback_weight);
+      qp.g.tail(S).setConstant(p.fallback_weight);
+      qp.lb.tail(S).setZero();
+      for (int i = 0; i < S; ++i) {
+        qp.A(B + i, n + i) = 1.0;
+        qp.A(B + S + i, n + i) = -1.0;
+      }
     }
   }
   d.safety_keys.assign(static_cast<std::size_t>(S), -1);
   d.target_keys.assign(static_cast<std::size_t>(T), -1);
   d.safety_used = d.target_used = 0;
   d.remap.assign(static_cast<std::size_t>(std::max(S, T)), QpActivity::kInactive);
+  d.row_map.assign(static_cast<std::size_t>(std::max(S, T)), -1);
+  d.distance_bias.assign(static_cast<std::size_t>(S), 0.0);
+  d.last_velocity.assign(static_cast<std::size_t>(S), 0.0);
+  d.last_effect.assign(static_cast<std::size_t>(S), 0.0);
+  d.history = false;
   d.result = QpResult();
   d.fallback_result = QpResult();
   d.qp_factored = d.fallback_factored = false;
 }
 
-// Carries the working set of the previous cycle over to this cycle's row
-// layout of one block (slots [offset, offset + capacity)): a row keeps its
-// status when the row with the same identity was in the block before.
-void remap_block(std::vector<std::int64_t>& keys, int& used, const ConstraintRows& rows, int offset,
+// The working set of a result, block [offset, offset + capacity), carried
+// over to this cycle's rows: slot i takes the status of old slot map[i].
+void carry_statuses(QpResult& r, int rows, int offset, int count, int capacity, ControllerData& d) {
+  if (r.constraint_status.size() != static_cast<std::size_t>(rows)) return;  // not solved yet
+  for (int i = 0; i < count; ++i) {
+    const int j = d.row_map[static_cast<std::size_t>(i)];
+    d.remap[static_cast<std::size_t>(i)] =
+        j >= 0 ? r.constraint_status[static_cast<std::size_t>(offset + j)] : QpActivity::kInactive;
+  }
+  std::copy(d.remap.begin(), d.remap.begin() + count, r.constraint_status.begin() + offset);
+  std::fill(r.constraint_status.begin() + offset + count, r.constraint_status.begin() + offset + capacity,
+            QpActivity::kInactive);
+}
+
+// Matches this cycle's rows of one block with the last cycle's by identity
+// (both lists increase: a merge) and carries the working sets of both QPs
+// over. `offsets`: where the block lies in the QP and in the fallback QP
+// (the fallback's safety block twice).
+void remap_block(std::vector<std::int64_t>& keys, int used, const ConstraintRows& rows,
+                 std::initializer_list<int> qp_offsets, std::initializer_list<int> fallback_offsets,
                  ControllerData& d) {
-  QpResult* results[2] = {&d.result, &d.fallback_result};
-  for (QpResult* r : results) {
-    if (r->constraint_status.size() != static_cast<std::size_t>(d.qp.rows())) continue;
-    int j = 0;
-    for (int i = 0; i < rows.count; ++i) {
-      const std::int64_t key = row_key(rows.info[static_cast<std::size_t>(i)]);
-      while (j < used && keys[static_cast<std::size_t>(j)] < key) ++j;
-      d.remap[static_cast<std::size_t>(i)] = j < used && keys[static_cast<std::size_t>(j)] == key
-                                                 ? r->constraint_status[static_cast<std::size_t>(offset + j)]
-                                                 : QpActivity::kInactive;
-    }
-    std::copy(d.remap.begin(), d.remap.begin() + rows.count, r->constraint_status.begin() + offset);
-    std::fill(r->constraint_status.begin() + offset + rows.count,
-              r->constraint_status.begin() + offset + static_cast<int>(keys.size()), QpActivity::kInactive);
+  int j = 0;
+  for (int i = 0; i < rows.count; ++i) {
+    const std::int64_t key = row_key(rows.info[static_cast<std::size_t>(i)]);
+    while (j < used && keys[static_cast<std::size_t>(j)] < key) ++j;
+    d.row_map[static_cast<std::size_t>(i)] = j < used && keys[static_cast<std::size_t>(j)] == key ? j : -1;
+  }
+  const int capacity = static_cast<int>(keys.size());
+  for (int offset : qp_offsets) carry_statuses(d.result, d.qp.rows(), offset, rows.count, capacity, d);
+  for (int offset : fallback_offsets) {
+    carry_statuses(d.fallback_result, d.fallback_qp.rows(), offset, rows.count, capacity, d);
   }
   for (int i = 0; i < rows.count; ++i) {
     keys[static_cast<std::size_t>(i)] = row_key(rows.info[static_cast<std::size_t>(i)]);
@@ -116,8 +156,11 @@ void remap_block(std::vector<std::int64_t>& keys, int& used, const ConstraintRow
 
 // Writes the rows of one block into QP rows [offset, offset + rows.count):
 // the Jacobian's controllable columns and the bounds of the desired
-// dynamics; slots [rows.count, used) are cleared.
-void write_block(const Controller& c, const ConstraintRows& rows, int offset, int used, QpProblem& qp) {
+// dynamics; slots [rows.count, used) are cleared. `distance_bias`: the
+// bias to use for the block's distance rows (observe_distance_bias), or
+// nullptr for min(bias, 0).
+void write_block(const Controller& c, const ConstraintRows& rows, int offset, int used, QpProblem& qp,
+                 const double* distance_bias) {
   const std::vector<int>& columns = c.graph().controllable();
   const int nu = c.controls();
   const double K = c.gain(), D = c.damping();
@@ -125,11 +168,14 @@ void write_block(const Controller& c, const ConstraintRows& rows, int offset, in
     const int r = offset + i;
     for (int j = 0; j < nu; ++j) qp.A(r, j) = rows.jacobian(i, columns[static_cast<std::size_t>(j)]);
     const double lo = rows.lower[i], hi = rows.upper[i];
-    const double b = rows.bias[i];
+    const RowInfo& info = rows.info[static_cast<std::size_t>(i)];
+    const double b = !info.distance  ? rows.bias[i]
+                     : distance_bias ? distance_bias[i]
+                                     : std::min(rows.bias[i], 0.0);
     // Desired dynamics toward each finite bound: position rows
     // g̈ = −K (g − bound) − D ġ, velocity rows v̇ = −D (v − bound).
     double lower_target, upper_target;
-    if (rows.info[static_cast<std::size_t>(i)].level == RowLevel::kPosition) {
+    if (info.level == RowLevel::kPosition) {
       const double g = rows.value[i], gd = rows.velocity[i];
       lower_target = -K * (g - lo) - D * gd;
       upper_target = -K * (g - hi) - D * gd;
@@ -147,6 +193,43 @@ void write_block(const Controller& c, const ConstraintRows& rows, int offset, in
     qp.lbA[r] = -kInf;
     qp.ubA[r] = kInf;
   }
+}
+
+// The bias of a distance row is that of the frozen contact (witness points
+// fixed in their bodies, docs/constraints.md). Where the closest points
+// slide over a shape (a capsule turning against a face or an edge), the
+// true d̈ lies below it: the distance is a minimum over the shape's points,
+// d̈ = f_tt − f_st² / f_ss <= f_tt. So a distance row counts on no
+// separating acceleration (bias at most 0), nor on more than the row
+// showed over the last cycle: (ḋ − ḋ_last) / Δt − J_last u_last, the
+// acceleration it had beyond what the last control gave it (rows matched
+// by identity, d.row_map of the safety block).
+void observe_distance_bias(const ConstraintRows& rows, double time, ControllerData& d) {
+  const double dt = time - d.last_time;
+  const bool history = d.history && dt > 0.0 && dt <= kMaxObservedCycle;
+  for (int i = 0; i < rows.count; ++i) {
+    if (!rows.info[static_cast<std::size_t>(i)].distance) continue;
+    double b = std::min(rows.bias[i], 0.0);
+    const int j = d.row_map[static_cast<std::size_t>(i)];
+    if (history && j >= 0) {
+      const auto k = static_cast<std::size_t>(j);
+      b = std::min(b, (rows.velocity[i] - d.last_velocity[k]) / dt - d.last_effect[k]);
+    }
+    d.distance_bias[static_cast<std::size_t>(i)] = b;
+  }
+}
+
+// Remembers what the observer needs next cycle: each safety row's velocity
+// and the acceleration J u this cycle's control gives it.
+void remember_safety_rows(const ConstraintRows& rows, double time, ControllerData& d) {
+  const int nu = d.cycle.u.size();
+  for (int i = 0; i < rows.count; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    d.last_velocity[k] = rows.velocity[i];
+    d.last_effect[k] = d.qp.A.row(d.bound_rows + i).head(nu).dot(d.cycle.u);
+  }
+  d.last_time = time;
+  d.history = true;
 }
 
 bool grow(int count, int& capacity, const ConstraintSet& set) {
@@ -312,6 +395,7 @@ void ControllerData::restart(double run_timeout) {
   started = false;
   timeout = run_timeout > 0.0 ? run_timeout : owner->parameters().timeout;
   cycles = fallbacks = failures = 0;
+  history = false;
   cycle.status = ControlStatus::kRunning;
   cycle.u.setZero();
 }
@@ -363,12 +447,13 @@ const ControlCycle& step(const Controller& c, const WorldState& s, ControllerDat
   if (target) resized = grow(target->count, d.target_capacity, *c.target_rows()) || resized;
   if (resized) size_problems(c, d);
   const int B = d.bound_rows, S = d.safety_capacity;
-  remap_block(d.safety_keys, d.safety_used, safety, B, d);
-  write_block(c, safety, B, d.safety_used, d.qp);
+  remap_block(d.safety_keys, d.safety_used, safety, {B}, {B, B + S}, d);
+  observe_distance_bias(safety, s.time, d);
+  write_block(c, safety, B, d.safety_used, d.qp, d.distance_bias.data());
   d.safety_used = safety.count;
   if (target) {
-    remap_block(d.target_keys, d.target_used, *target, B + S, d);
-    write_block(c, *target, B + S, d.target_used, d.qp);
+    remap_block(d.target_keys, d.target_used, *target, {B + S}, {B + 2 * S}, d);
+    write_block(c, *target, B + S, d.target_used, d.qp, nullptr);
     d.target_used = target->count;
   }
   // Objective: ½ w_z (u_i + D q̇_i)² per axis; for a joint target also
@@ -391,25 +476,37 @@ const ControlCycle& step(const Controller& c, const WorldState& s, ControllerDat
   if (status == QpStatus::kOptimal) {
     out.u = d.result.x.head(nu);
     out.qp_iterations = d.result.iterations;
+    remember_safety_rows(safety, s.time, d);
     return out;
   }
 
-  // Fallback (seed 4.2.3): the same rows, the safety rows relaxed by slack
-  // variables of weight fallback_weight.
+  // Fallback (seed 4.2.3): the same rows, the safety rows relaxed by
+  // penalised slack (size_problems).
   ++d.fallbacks;
   out.fallback = true;
   QpProblem& f = d.fallback_qp;
-  const int n = d.qp.variables();
-  f.A.leftCols(n) = d.qp.A;
-  f.lbA = d.qp.lbA;
-  f.ubA = d.qp.ubA;
+  const int n = d.qp.variables(), T = d.target_capacity;
+  f.A.block(B, 0, S, n) = d.qp.A.middleRows(B, S);
+  f.A.block(B + S, 0, S, n) = d.qp.A.middleRows(B, S);
+  f.lbA.segment(B, S) = d.qp.lbA.segment(B, S);
+  f.ubA.segment(B + S, S) = d.qp.ubA.segment(B, S);
+  if (T > 0) {
+    f.A.block(B + 2 * S, 0, T, n) = d.qp.A.bottomRows(T);
+    f.lbA.tail(T) = d.qp.lbA.tail(T);
+    f.ubA.tail(T) = d.qp.ubA.tail(T);
+  }
   f.g.head(n) = d.qp.g;
+  for (int i = 0; i < safety.count; ++i) {
+    f.g[n + i] =
+        p.fallback_weight * (safety.info[static_cast<std::size_t>(i)].distance ? 1.0 : kExactRowPriority);
+  }
   const QpStatus fallback_status = d.fallback_solver.solve(
       f, d.fallback_result, {.warm_start = true, .hessian_unchanged = d.fallback_factored});
   d.fallback_factored = true;
   if (fallback_status == QpStatus::kOptimal) {
     out.u = d.fallback_result.x.head(nu);
     out.qp_iterations = d.fallback_result.iterations;
+    remember_safety_rows(safety, s.time, d);
     return out;
   }
   // Neither QP gave u (non-finite rows): brake within the bounds.
@@ -420,6 +517,7 @@ const ControlCycle& step(const Controller& c, const WorldState& s, ControllerDat
     const double k = c.box_bounds() ? graph.control_bounds().k[j] : 0.0;
     out.u[j] = std::clamp(-D * s.dq[i], -k, k);
   }
+  remember_safety_rows(safety, s.time, d);
   return out;
 }
 

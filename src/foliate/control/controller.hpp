@@ -27,9 +27,13 @@
 //   target rows' slack is eliminated exactly: its term becomes
 //   ½ w_s (u_i − a_i)² with a_i the desired acceleration.
 // If the QP is infeasible (the current mode's rows contradict each other or
-// the control bounds), the fallback QP gives every safety row a slack of
-// weight fallback_weight (seed 4.2.3); it is counted, never thrown. If that
-// fails too (non-finite rows), u brakes: u_i = −D q̇_i within the bounds.
+// the control bounds), the fallback QP relaxes every safety row by a slack
+// s_i >= 0 that costs fallback_weight (c_i s_i + ½ s_i²) (seed 4.2.3:
+// "with high weights"; the linear part makes the penalty exact, so the rows
+// that can still hold do, and only the conflicting ones give way; c_i = 1
+// for distance rows, 100 for the exact rows such as the joint limits, which
+// hold when the two conflict). It is counted, never thrown. If that fails too (non-finite rows), u brakes:
+// u_i = −D q̇_i within the bounds.
 //
 // A mode change has reached its target when every target row holds within
 // `tolerance` (position rows) and `velocity_tolerance` (velocity rows): the
@@ -150,9 +154,16 @@ struct ControllerData {
   int bound_rows = 0;                      // QP rows of general control bounds (0 for box bounds)
   std::vector<std::int64_t> safety_keys, target_keys;  // identity of the row in each slot (-1: unused)
   int safety_used = 0, target_used = 0;                // slots filled in the last assembled QP
+  std::vector<int> row_map;                            // scratch: this cycle's slot -> last cycle's slot (-1)
   std::vector<QpActivity> remap;                       // scratch for the warm start's row matching
-  QpProblem qp;           // [u, target slack] x [bound rows, safety slots, target slots]
-  QpProblem fallback_qp;  // [u, target slack, safety slack], same rows
+  // The distance-row bias observer (controller.cpp, observe_distance_bias):
+  std::vector<double> distance_bias;  // per safety slot: the bias used this cycle
+  std::vector<double> last_velocity;  // per safety slot: ġ of the last cycle
+  std::vector<double> last_effect;    // per safety slot: J u of the last cycle
+  double last_time = 0.0;             // [s] of the last cycle
+  bool history = false;               // the last_* hold a cycle of this run
+  QpProblem qp;                       // [u, target slack] x [bound rows, safety slots, target slots]
+  QpProblem fallback_qp;  // [u, target slack, safety slack] x [bound rows, safety slots twice, target slots]
   DenseQpSolver solver, fallback_solver;
   QpResult result, fallback_result;
   bool qp_factored = false, fallback_factored = false;
