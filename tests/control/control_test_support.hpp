@@ -39,13 +39,16 @@ inline const Scene& shipped_scene(const std::string& name) {
 constexpr double kActivation = 0.3;
 
 /// How far below its margin (0) a distance row may end [m]. The desired
-/// dynamics approach a contact asymptotically; with u held over a cycle, the
-/// distance rows' bias a model (the frozen contact, corrected by what the
-/// row did over the last cycle) and their Jacobian kinked at edge contacts,
-/// a controller pressing into a contact may end a little inside: measured
-/// worst 1.3e-4 m over 60 stuck grasps (safety_test with
-/// FOLIATE_TEST_COUNT=60), a few 1e-6 m elsewhere.
-constexpr double kDistanceTolerance = 5e-4;
+/// dynamics approach a contact asymptotically, so a controller pressing into
+/// one (a stuck grasp) sits on it, and then: u is held over a cycle while
+/// the bias changes; the distance rows' bias is a model (the frozen contact,
+/// corrected by what the row did over the last cycle); and a shape pair has
+/// one row, its closest points, so a second part of a long shape (a capsule
+/// lying on a table, rolling) approaching unseen becomes the closest with a
+/// velocity. Measured worst over 150 stuck grasps from random starts at 40
+/// and 200 Hz (seeds 1, 7, 11): 1.4e-3 m, the rolling capsule; joint
+/// targets: a few 1e-6 m.
+constexpr double kDistanceTolerance = 2e-3;
 /// Joint position and velocity limits are linear rows: no tolerance beyond rounding.
 constexpr double kLimitTolerance = 1e-9;  // [rad | m], [rad/s | m/s]
 

@@ -112,15 +112,14 @@ TEST(Safety, JointTargetsDualArm40Hz) {
   joint_targets("ch4-4.yaml", 40.0, testing::test_count(12), testing::test_seed(3));
 }
 
-TEST(Safety, GraspsFromRandomStartsRegrasp) {
-  // Mode changes from anywhere: most get stuck (the grasp needs the gripper
-  // near its approach axis, see grasp_place_test), none may violate a row.
+// Mode changes from anywhere: most get stuck (the grasp needs the gripper
+// near its approach axis, see grasp_place_test), none may violate a row.
+void grasps(double rate_hz, int count, std::uint64_t seed) {
   const Scene& scene = shipped_scene("regrasp.yaml");
   const ConstraintGraph& graph = shipped_graph("regrasp.yaml");
   const int from = graph.mode_index("cube@lower_table/bottom"), to = graph.mode_index("cube@hand/top");
-  Rng rng(testing::test_seed(4));
+  Rng rng(seed);
   Summary summary;
-  const int count = testing::test_count(12);
   for (int run = 0; run < count; ++run) {
     WorldState start = scene.find_task("ch3-1")->start;
     start.attachments[0].relative = testing::resting_pose(
@@ -128,15 +127,22 @@ TEST(Safety, GraspsFromRandomStartsRegrasp) {
     start.q = random_valid(scene, graph.checker(), start.attachments, rng);
     const Controller grasp(graph, ControllerSpec::mode_change(graph.mode(from).name, graph.mode(to).name,
                                                               nearest_alternative(graph, from, to, start)));
-    const SimulationResult r = simulate(grasp, start, 40.0, 10.0, true);
+    const SimulationResult r = simulate(grasp, start, rate_hz, 10.0, true);
     const testing::SafetyReport s =
         testing::check_trajectory(graph, r.trajectory, from, start.attachments, r.state.attachments);
     summary.add(r, s);
     EXPECT_LE(s.worst_limit, kLimitTolerance) << "run " << run;
     EXPECT_GE(s.min_distance, -kDistanceTolerance) << "run " << run << ": " << s.closest;
   }
-  summary.print("regrasp grasps from random starts at 40 Hz");
+  summary.print("regrasp grasps from random starts at " + std::to_string(static_cast<int>(rate_hz)) + " Hz");
   check(summary);
+}
+
+TEST(Safety, GraspsFromRandomStartsRegrasp40Hz) {
+  grasps(40.0, testing::test_count(12), testing::test_seed(4));
+}
+TEST(Safety, GraspsFromRandomStartsRegrasp200Hz) {
+  grasps(200.0, testing::test_count(4), testing::test_seed(5));
 }
 
 }  // namespace
