@@ -84,6 +84,7 @@ TEST(Controller, GraspSwitchesWithTheCubeWhereItWas) {
   at_switch.attachments = start.attachments;
   const ControlCycle& cycle = step(grasp, at_switch, d);
   EXPECT_EQ(cycle.status, ControlStatus::kReached);
+  EXPECT_EQ(cycle.mode, to);
   ASSERT_EQ(cycle.attachments.size(), 1u);
   EXPECT_TRUE(cycle.attachments[0].relative.isApprox(held.relative, 1e-12));
   EXPECT_TRUE(cycle.u.isZero());
@@ -166,6 +167,7 @@ TEST(Controller, StuckAfterTheTimeOutAndRestart) {
   const Controller grasp(graph, ControllerSpec::mode_change(kPlaced, kGrasped, 0));
   ControllerData data(grasp);
   EXPECT_EQ(step(grasp, s, data).status, ControlStatus::kRunning);
+  EXPECT_EQ(data.cycle.mode, grasp.mode());
   s.time = 3.0 + 9.99;
   EXPECT_EQ(step(grasp, s, data).status, ControlStatus::kRunning);
   s.time = 3.0 + 10.0;

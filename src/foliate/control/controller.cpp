@@ -419,6 +419,7 @@ const ControlCycle& step(const Controller& c, const WorldState& s, ControllerDat
   out.safety_rows = d.safety.rows.count;
   out.target_rows = d.target ? d.target->rows.count : 0;
   out.attachments.clear();
+  out.mode = c.mode();
   if (!d.started) {
     d.started = true;
     d.start_time = s.time;
@@ -428,6 +429,7 @@ const ControlCycle& step(const Controller& c, const WorldState& s, ControllerDat
   if (target_reached(c, s, d)) {
     out.status = ControlStatus::kReached;
     if (c.kind() == ControllerKind::kModeChange) {
+      out.mode = c.target_mode();
       out.attachments = switched_attachments(graph.scene(), d.kinematics.robot, s.time, s.attachments,
                                              graph.mode(c.target_mode()).attachments);
     }

@@ -112,6 +112,7 @@ class Controller {
 /// What one cycle decided.
 struct ControlCycle {
   ControlStatus status = ControlStatus::kRunning;
+  int mode = -1;          // graph mode after this cycle: the target mode when a mode change reached it
   VecX u;                 // accelerations of graph.controllable() [rad/s² | m/s²]; 0 unless running
   bool fallback = false;  // the QP was not solved with the safety rows hard: the fallback QP gave u
   bool failed = false;    // neither QP gave u: u brakes
