@@ -147,17 +147,16 @@ struct SafetyReport {
   double worst_limit = 0.0;     // [rad | m] beyond a position limit
   double worst_velocity = 0.0;  // [rad/s | m/s] beyond a velocity limit
   double min_distance = 1e9;    // [m] smallest distance row value (margin 0)
-  int collisions = 0;           // samples the collision checker rejects
   int samples = 0;
-  std::string where;    // the first collision: "t = ...: a~b"
   std::string closest;  // the row of min_distance and its time
 };
 
 /// Checks every sample of a recorded simulation: limits from the model,
 /// distances by the graph's collision constraint (every pair nearer than
 /// its activation distance gives a row, so no pair nearer than that is
-/// missed), and the collision checker. `before` and `after`: the
-/// attachments of samples in the controller's mode and in the target mode.
+/// missed). `before` and `after`: the attachments of samples in the
+/// controller's mode and in the target mode. (The collision checker is not
+/// asked: it counts touching contacts, which the margin-0 rows allow.)
 inline SafetyReport check_trajectory(const ConstraintGraph& graph, const SimulatedTrajectory& trajectory,
                                      int mode, const std::vector<Attachment>& before,
                                      const std::vector<Attachment>& after) {
@@ -168,7 +167,6 @@ inline SafetyReport check_trajectory(const ConstraintGraph& graph, const Simulat
   const ConstraintSet set_before(graph.expressions(), {collision}, graph.controllable(), before);
   const ConstraintSet set_after(graph.expressions(), {collision}, graph.controllable(), after);
   ConstraintData data_before(set_before), data_after(set_after);
-  const CollisionWorkspacePtr ws = graph.checker().make_workspace();
   SafetyReport out;
   for (std::size_t k = 0; k < trajectory.times.size(); ++k) {
     const VecX& q = trajectory.q[k];
@@ -181,18 +179,12 @@ inline SafetyReport check_trajectory(const ConstraintGraph& graph, const Simulat
     }
     ConstraintData& data = switched ? data_after : data_before;
     evaluate(switched ? set_after : set_before, q, dq, trajectory.times[k], attachments, data);
-    for (int i = 0; i < data.rows.count; ++i)
+    for (int i = 0; i < data.rows.count; ++i) {
       if (data.rows.value[i] < out.min_distance) {
         out.min_distance = data.rows.value[i];
         out.closest =
             (switched ? set_after : set_before).row_name(data.rows.info[static_cast<std::size_t>(i)]) +
             " at t = " + std::to_string(trajectory.times[k]);
-      }
-    CollisionReport report;
-    if (!graph.checker().is_valid(q, attachments, trajectory.times[k], *ws, &report)) {
-      if (out.collisions++ == 0) {
-        out.where =
-            "t = " + std::to_string(trajectory.times[k]) + ": " + report.body_a + " ~ " + report.body_b;
       }
     }
     ++out.samples;

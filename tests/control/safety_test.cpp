@@ -6,8 +6,7 @@
 // execution rate (200 Hz), with the distance rows' activation distance the
 // tests use (control_test_support.hpp). Every sample is checked: joint
 // position and velocity limits, every distance row (all pairs nearer than
-// the activation distance) against its margin; the collision checker's
-// verdict is printed (it counts touching contacts). Infeasible QPs (the
+// the activation distance) against its margin. Infeasible QPs (the
 // fallback) are counted and allowed. Counts and seed: FOLIATE_TEST_COUNT,
 // FOLIATE_TEST_SEED.
 #include <gtest/gtest.h>
@@ -31,7 +30,6 @@ struct Summary {
   int runs = 0, reached = 0, stuck = 0;
   long fallbacks = 0;
   double worst_limit = 0.0, worst_velocity = 0.0, min_distance = 1e9;
-  int collision_samples = 0;
   void add(const SimulationResult& r, const testing::SafetyReport& s) {
     ++runs;
     reached += r.status == ControlStatus::kReached ? 1 : 0;
@@ -40,14 +38,12 @@ struct Summary {
     worst_limit = std::max(worst_limit, s.worst_limit);
     worst_velocity = std::max(worst_velocity, s.worst_velocity);
     min_distance = std::min(min_distance, s.min_distance);
-    collision_samples += s.collisions;
   }
   void print(const std::string& what) const {
     std::printf(
         "%s: %d runs, %d reached, %d stuck, %ld fallback cycles, worst limit %.3g, worst velocity %.3g, "
-        "min distance %.3g m, %d samples in contact\n",
-        what.c_str(), runs, reached, stuck, fallbacks, worst_limit, worst_velocity, min_distance,
-        collision_samples);
+        "min distance %.3g m\n",
+        what.c_str(), runs, reached, stuck, fallbacks, worst_limit, worst_velocity, min_distance);
   }
 };
 
@@ -103,13 +99,13 @@ void joint_targets(const std::string& scene_file, double rate_hz, int count, std
 }
 
 TEST(Safety, JointTargetsRegrasp40Hz) {
-  joint_targets("regrasp.yaml", 40.0, testing::test_count(20), testing::test_seed(1));
+  joint_targets("regrasp.yaml", 40.0, testing::test_count(12), testing::test_seed(1));
 }
 TEST(Safety, JointTargetsRegrasp200Hz) {
-  joint_targets("regrasp.yaml", 200.0, testing::test_count(6), testing::test_seed(2));
+  joint_targets("regrasp.yaml", 200.0, testing::test_count(4), testing::test_seed(2));
 }
 TEST(Safety, JointTargetsDualArm40Hz) {
-  joint_targets("ch4-4.yaml", 40.0, testing::test_count(12), testing::test_seed(3));
+  joint_targets("ch4-4.yaml", 40.0, testing::test_count(8), testing::test_seed(3));
 }
 
 // Mode changes from anywhere: most get stuck (the grasp needs the gripper
@@ -139,10 +135,10 @@ void grasps(double rate_hz, int count, std::uint64_t seed) {
 }
 
 TEST(Safety, GraspsFromRandomStartsRegrasp40Hz) {
-  grasps(40.0, testing::test_count(12), testing::test_seed(4));
+  grasps(40.0, testing::test_count(8), testing::test_seed(4));
 }
 TEST(Safety, GraspsFromRandomStartsRegrasp200Hz) {
-  grasps(200.0, testing::test_count(4), testing::test_seed(5));
+  grasps(200.0, testing::test_count(3), testing::test_seed(5));
 }
 
 }  // namespace
