@@ -74,15 +74,18 @@ void carrier_block(const Scene& scene, const KinematicState& state, const Carrie
       return;
     }
     case CarrierKind::kMovingFrame: {
-      const MovingFrame& m = scene.moving_frames[static_cast<std::size_t>(carrier.index)];
-      const Vec3& w = m.angular_velocity;
+      // The twist and acceleration as the kinematic state holds them: the
+      // scene's, or set from outside (set_moving_frame_motion: a tracked
+      // obstacle).
+      const auto m = static_cast<std::size_t>(carrier.index);
+      const Vec3& w = state.moving_frame_angular_velocities[m];
       const Vec3 wxr = w.cross(r);
-      const Vec3 v = m.linear_velocity + wxr;
+      const Vec3 v = state.moving_frame_velocities[m] + wxr;
       set_col3(y, cols, tc, v);
       set_col3(ang, cols, tc, w);
       set_col3(y, cols, vc, v);
       set_col3(ang, cols, vc, w);
-      set_col3(y, cols, bc, w.cross(wxr));
+      set_col3(y, cols, bc, state.moving_frame_accelerations[m] + w.cross(wxr));
       return;
     }
   }

@@ -68,6 +68,10 @@ KinematicState::KinematicState(const Scene& scene)
       link_bias_acceleration(scene.model.links().size(), Vec3::Zero()),
       link_bias_angular_acceleration(scene.model.links().size(), Vec3::Zero()),
       moving_frame_poses(scene.moving_frames.size(), Iso3::Identity()),
+      moving_frame_velocities(scene.moving_frames.size(), Vec3::Zero()),
+      moving_frame_angular_velocities(scene.moving_frames.size(), Vec3::Zero()),
+      moving_frame_accelerations(scene.moving_frames.size(), Vec3::Zero()),
+      moving_frame_overridden(scene.moving_frames.size(), 0),
       object_carriers(scene.objects.size()),
       object_offsets(scene.objects.size(), Iso3::Identity()) {}
 
@@ -130,12 +134,49 @@ void compute_kinematic_state(const Scene& scene, const VecX& q, const VecX& dq, 
   }
 
   for (std::size_t m = 0; m < scene.moving_frames.size(); ++m) {
-    state.moving_frame_poses[m] = scene.moving_frames[m].pose_at(t);
+    if (state.moving_frame_overridden[m]) continue;  // set from outside (set_moving_frame_motion)
+    const MovingFrame& frame = scene.moving_frames[m];
+    state.moving_frame_poses[m] = frame.pose_at(t);
+    state.moving_frame_velocities[m] = frame.linear_velocity;
+    state.moving_frame_angular_velocities[m] = frame.angular_velocity;
+    state.moving_frame_accelerations[m].setZero();
   }
   for (std::size_t o = 0; o < attachments.size(); ++o) {
     resolve_object(scene, o, attachments[o], state.object_carriers[o], state.object_offsets[o]);
   }
   state.valid = true;
+}
+
+namespace {
+
+void check_frame(const KinematicState& state, int frame, const char* function) {
+  if (frame < 0 || frame >= static_cast<int>(state.moving_frame_poses.size())) {
+    throw UsageError(std::string(function) + ": moving frame " + std::to_string(frame) +
+                     " out of range (the scene has " + std::to_string(state.moving_frame_poses.size()) + ")");
+  }
+}
+
+}  // namespace
+
+void set_moving_frame_motion(KinematicState& state, int frame, const Iso3& pose, const Vec3& linear_velocity,
+                             const Vec3& angular_velocity, const Vec3& linear_acceleration) {
+  check_frame(state, frame, "set_moving_frame_motion");
+  if (!pose.matrix().allFinite() || !linear_velocity.allFinite() || !angular_velocity.allFinite() ||
+      !linear_acceleration.allFinite()) {
+    throw UsageError("set_moving_frame_motion: moving frame " + std::to_string(frame) +
+                     ": pose, twist or acceleration not finite");
+  }
+  const auto m = static_cast<std::size_t>(frame);
+  state.moving_frame_poses[m] = pose;
+  state.moving_frame_velocities[m] = linear_velocity;
+  state.moving_frame_angular_velocities[m] = angular_velocity;
+  state.moving_frame_accelerations[m] = linear_acceleration;
+  state.moving_frame_overridden[m] = 1;
+}
+
+void clear_moving_frame_motion(KinematicState& state, int frame) {
+  check_frame(state, frame, "clear_moving_frame_motion");
+  state.moving_frame_overridden[static_cast<std::size_t>(frame)] = 0;
 }
 
 const Iso3& carrier_pose(const KinematicState& state, const Carrier& carrier) {

@@ -1,8 +1,9 @@
 #pragma once
 // Everything the constraint expressions of one control cycle read, computed
 // once from (q, q̇, t, attachments): link poses (RobotData), the twist and
-// the bias acceleration (the acceleration at q̈ = 0) of every link, the poses
-// of the scene's moving frames at t, and for every object the rigid carrier
+// the bias acceleration (the acceleration at q̈ = 0) of every link, the
+// poses, twists and accelerations of the scene's moving frames at t (or as
+// set from outside: set_moving_frame_motion), and for every object the rigid carrier
 // it moves with under its attachment. Expressions never run forward
 // kinematics themselves, so all expressions of a cycle share this one pass.
 //
@@ -43,7 +44,14 @@ struct KinematicState {
   std::vector<Vec3> link_bias_acceleration;          // a of the link origin at q̈ = 0 [m/s²]
   std::vector<Vec3> link_bias_angular_acceleration;  // ω̇ at q̈ = 0 [rad/s²]
 
-  std::vector<Iso3> moving_frame_poses;  // T_world_frame at `time`, per scene moving frame
+  std::vector<Iso3> moving_frame_poses;               // T_world_frame at `time`, per scene moving frame
+  std::vector<Vec3> moving_frame_velocities;          // v of the frame origin (world) [m/s]
+  std::vector<Vec3> moving_frame_angular_velocities;  // ω (world) [rad/s]
+  std::vector<Vec3> moving_frame_accelerations;       // a of the frame origin (world) [m/s²], 0 in the scene
+  /// Per moving frame: its motion was set by set_moving_frame_motion, and
+  /// compute_kinematic_state keeps it instead of the scene's MovingFrame
+  /// (pose_at(t), constant twist, no acceleration).
+  std::vector<char> moving_frame_overridden;
 
   std::vector<Carrier> object_carriers;  // per object: what it moves with
   std::vector<Iso3> object_offsets;      // per object: T_carrier_object
@@ -57,6 +65,25 @@ struct KinematicState {
 /// Allocates nothing.
 void compute_kinematic_state(const Scene& scene, const VecX& q, const VecX& dq, double t,
                              const std::vector<Attachment>& attachments, KinematicState& state);
+
+/// Overrides moving frame `frame` of the scene: from now on the
+/// compute_kinematic_state calls on `state` take T_world_frame = `pose`, its
+/// twist (linear velocity of the frame origin and angular velocity, world
+/// frame) and the linear acceleration of its origin (world; the angular
+/// velocity is taken as constant) as given, whatever their time, instead of
+/// the scene's MovingFrame, until clear_moving_frame_motion. For a body whose motion is
+/// measured online rather than known in advance: an executor sets a tracked
+/// obstacle's frame every cycle (exec: the disturbance sphere); every
+/// expression on that frame (distances to it, their time partials) follows.
+/// Writes moving_frame_poses at once. Throws UsageError for a frame out of
+/// range or a non-finite value. Allocates nothing.
+void set_moving_frame_motion(KinematicState& state, int frame, const Iso3& pose, const Vec3& linear_velocity,
+                             const Vec3& angular_velocity = Vec3::Zero(),
+                             const Vec3& linear_acceleration = Vec3::Zero());
+
+/// Returns moving frame `frame` to the scene's motion from the next
+/// compute_kinematic_state on. Throws UsageError for a frame out of range.
+void clear_moving_frame_motion(KinematicState& state, int frame);
 
 /// T_world_carrier.
 const Iso3& carrier_pose(const KinematicState& state, const Carrier& carrier);
