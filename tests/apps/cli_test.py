@@ -78,7 +78,7 @@ class CliTest(unittest.TestCase):
         self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
 
     def test_every_subcommand_has_help(self):
-        for sub in ["check", "plan", "validate", "view"]:
+        for sub in ["check", "plan", "validate", "view", "run"]:
             r = run(sub, "--help")
             self.assertEqual(r.returncode, 0, sub)
             self.assertIn("Usage", r.stdout + r.stderr)
@@ -208,6 +208,129 @@ class CliTest(unittest.TestCase):
     def test_malformed_plan_file(self):
         path = write("bad_plan.json", '{"format": "foliate-plan", "version": 1,')
         self.assertBadInput(run("validate", SCENE, path), "bad_plan.json")
+
+
+CH4 = os.path.join(SOURCE, "scenes", "ch4-1.yaml")
+SEQUENCE = os.path.join(SOURCE, "bench", "suites", "data", "ch4-1-pick-place.json")
+SPHERE = os.path.join(SOURCE, "bench", "suites", "data", "ch4-sphere-disturbances.yaml")
+VIEWER_TEMPLATE = os.path.join(SOURCE, "viewer", "dist", "viewer.html")
+
+
+def foliate_run(*extra, log="run_log.json"):
+    path = os.path.join(WORK, log)
+    return run("run", CH4, "--task", "ch4-1", "--controllers", SEQUENCE, *extra, "-o", path), path
+
+
+class RunTest(unittest.TestCase):
+    """`foliate run`: execute a controller sequence (docs/execution.md)."""
+
+    assertBadInput = CliTest.assertBadInput
+
+    @classmethod
+    def setUpClass(cls):
+        os.makedirs(WORK, exist_ok=True)
+
+    def test_run_executes_the_sequence_and_its_log_validates(self):
+        r, path = foliate_run(log="run_plain.json")
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertEqual(len(r.stdout.strip().splitlines()), 1, r.stdout)
+        self.assertRegex(r.stdout, r"^run ch4-1: completed after [0-9.]+ s \(6 of 6 controllers reached.*"
+                                   r"0 collisions, 0 limit violations")
+        with open(path) as f:
+            log = json.load(f)
+        self.assertTrue(log["timed"])
+        self.assertEqual(log["planner"], "execute")
+        self.assertTrue(log["stats"]["success"])
+        self.assertNotIn("obstacle_tracks", log)
+        self.assertEqual([s["label"] for s in log["segments"]],
+                         ["transit", "grasp", "transfer", "place", "transit", "transit"])
+        v = run("validate", CH4, path)
+        self.assertEqual(v.returncode, 0, v.stdout + v.stderr)
+
+    def test_run_with_the_sphere_logs_its_track_for_the_viewer(self):
+        r, path = foliate_run("--disturb", SPHERE, "--log-every", "1", log="run_sphere.json")
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertRegex(r.stdout, r"sphere 0\.0[2-9][0-9]* m; 0 collisions")
+        with open(path) as f:
+            log = json.load(f)
+        track = log["obstacle_tracks"][0]
+        self.assertEqual(track["name"], "arm")
+        self.assertEqual(track["shapes"][0], {"type": "sphere", "radius": 0.08,
+                                              "origin": {"xyz": [0, 0, 0], "quat_wxyz": [1, 0, 0, 0]}})
+        samples = sum(len(s["samples"]) for s in log["segments"])
+        self.assertGreater(samples, 5000)  # every cycle at 200 Hz
+        self.assertGreaterEqual(log["stats"]["min_sphere_distance_m"], 0.02 - 1e-6)
+        if os.path.exists(VIEWER_TEMPLATE):
+            page = os.path.join(WORK, "run_sphere.html")
+            v = run("view", path, "--template", VIEWER_TEMPLATE, "-o", page)
+            self.assertEqual(v.returncode, 0, v.stdout + v.stderr)
+            with open(page) as f:
+                self.assertIn('"extra":true', f.read())
+
+    def test_failed_run_exits_1_and_still_writes_the_log(self):
+        r, path = foliate_run("--time", "3", log="run_short.json")
+        self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
+        self.assertIn("run ch4-1: time_limit after 3.005 s", r.stdout)
+        with open(path) as f:
+            log = json.load(f)
+        self.assertEqual(log["stats"]["outcome"], "time_limit")
+        self.assertEqual(log["stats"]["controllers"][1]["status"], "interrupted")
+
+    def test_bad_disturbance_files(self):
+        cases = [
+            ("drops:\n  - {object: ball, t: 1}\n", "drops[0].object", "unknown object 'ball'"),
+            ("spheres:\n  - {radius: -0.1, path: [{t: 0, xyz: [0, 0, 1]}]}\n", "spheres[0].radius", "positive"),
+            ("spheres:\n  - radius: 0.1\n    path:\n      - {t: 2, xyz: [0, 0, 1]}\n      - {t: 1, xyz: [0, 0, 2]}\n",
+             "spheres[0].path[1].t", "must increase"),
+            ("spheres:\n  - {radius: 0.1, path: []}\n", "spheres[0].path", "waypoints"),
+            ("spheres:\n  - {radius: 0.1, path: [{t: 0, xyz: [0, 1]}]}\n", "spheres[0].path[0].xyz", "[x, y, z]"),
+            ("spheres:\n  - {name: left_table, radius: 0.1, path: [{t: 0, xyz: [0, 0, 1]}]}\n", "spheres[0].name",
+             "already names"),
+            ("measured_poses:\n  - {object: cube, t: -1, offset: {yaw: 1}}\n", "measured_poses[0].t", ">= 0"),
+            ("gusts: []\n", "gusts", "unknown key"),
+        ]
+        for i, (text, field, reason) in enumerate(cases):
+            with self.subTest(field=field):
+                path = write(f"disturb_{i}.yaml", text)
+                r, _ = foliate_run("--disturb", path, log=f"bad_disturb_{i}.json")
+                self.assertBadInput(r, f"disturb_{i}.yaml", field, reason)
+        r, _ = foliate_run("--disturb", os.path.join(WORK, "no_such.yaml"), log="bad_missing.json")
+        self.assertBadInput(r, "no_such.yaml")
+
+    def test_bad_controller_sequences(self):
+        with open(SEQUENCE) as f:
+            good = json.load(f)
+        bad_mode = json.loads(json.dumps(good))
+        bad_mode["controllers"][3]["target_mode"] = "cube@nowhere/top"
+        r = run("run", CH4, "--task", "ch4-1", "--controllers", write("seq_bad_mode.json", json.dumps(bad_mode)),
+                "-o", os.path.join(WORK, "x.json"))
+        self.assertBadInput(r, "seq_bad_mode.json", "controllers[3].target_mode", "cube@nowhere/top")
+        short = json.loads(json.dumps(good))
+        short["controllers"][0]["target"] = [0.0, 1.0]
+        r = run("run", CH4, "--task", "ch4-1", "--controllers", write("seq_short.json", json.dumps(short)),
+                "-o", os.path.join(WORK, "x.json"))
+        self.assertBadInput(r, "seq_short.json", "controllers[0].target")
+        # The start state (the cube on the right table) is not in the first controller's mode.
+        r = run("run", CH4, "--task", "ch4-1", "--controllers",
+                write("seq_wrong_start.json", json.dumps({"controllers": good["controllers"][2:]})),
+                "-o", os.path.join(WORK, "x.json"))
+        self.assertBadInput(r, "start", "cube@right_table/bottom")
+        for name, text in [("seq_empty.json", "[]"), ("seq_malformed.json", "[{\"kind\": \n")]:
+            with self.subTest(name=name):
+                r = run("run", CH4, "--task", "ch4-1", "--controllers", write(name, text),
+                        "-o", os.path.join(WORK, "x.json"))
+                self.assertBadInput(r, name)
+        r = run("run", CH4, "--task", "ch4-9", "--controllers", SEQUENCE, "-o", os.path.join(WORK, "x.json"))
+        self.assertBadInput(r, "ch4-9")
+
+    def test_bad_options_exit_2(self):
+        for option, value in [("--rate", "0"), ("--time", "-1"), ("--log-every", "0")]:
+            with self.subTest(option=option):
+                r, _ = foliate_run(option, value, log="bad_option.json")
+                self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        r = run("run", "--help")
+        self.assertEqual(r.returncode, 0)
+        self.assertIn("--controllers", r.stdout)
 
 
 if __name__ == "__main__":

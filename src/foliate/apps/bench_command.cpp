@@ -11,6 +11,7 @@
 #include "foliate/bench/runner.hpp"
 #include "foliate/bench/summary.hpp"
 #include "foliate/core/error.hpp"
+#include "foliate/exec/execute_planner.hpp"
 #include "foliate/scene/scene_loader.hpp"
 
 namespace foliate::apps {
@@ -40,7 +41,7 @@ std::vector<std::string> split_list(const std::string& text) {
 }
 
 int bench(const BenchCliOptions& o) {
-  const PlannerRegistry& registry = PlannerRegistry::builtin();
+  const PlannerRegistry& registry = execution_planners();  // the built-in planners and `execute`
   const bench::Suite suite = bench::load_suite(o.suite, registry);
   bench::BenchOptions options;
   options.planners = split_list(o.planners);

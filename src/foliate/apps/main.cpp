@@ -1,4 +1,4 @@
-// The `foliate` command: check scenes, plan, validate, view, benchmark.
+// The `foliate` command: check scenes, plan, validate, view, benchmark, run.
 #include <iostream>
 
 #include "foliate/apps/cli_support.hpp"
@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   foliate::apps::add_view_command(app, exit_code);
   foliate::apps::add_bench_command(app, exit_code);
   foliate::apps::add_report_command(app, exit_code);
+  foliate::apps::add_run_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

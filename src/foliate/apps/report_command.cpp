@@ -16,6 +16,7 @@
 #include "foliate/bench/run_record.hpp"
 #include "foliate/bench/suite.hpp"
 #include "foliate/core/error.hpp"
+#include "foliate/exec/execute_planner.hpp"
 
 #ifndef FOLIATE_SOURCE_DIR
 #define FOLIATE_SOURCE_DIR ""
@@ -62,7 +63,7 @@ int report(const ReportOptions& o) {
       continue;
     }
     try {
-      by_path[suite_path] = bench::suite_to_json(bench::load_suite(found, PlannerRegistry::builtin()));
+      by_path[suite_path] = bench::suite_to_json(bench::load_suite(found, execution_planners()));
     } catch (const InputError& e) {
       std::fprintf(stderr, "warning: suite %s not used: %s\n", found.c_str(), e.what());
     }
