@@ -12,6 +12,9 @@ const kRobotColors = [0x8a9bb0, 0xb0a08a, 0x8ab09a, 0xa58ab0];
 const kColors = {
   object: 0xe08a1e,
   obstacle: 0x9a9a96,
+  // Extra obstacles of a plan's obstacle_tracks (disturbances of an
+  // execution log, e.g. a tracked arm): not part of the scene.
+  extra: 0xd64541,
   region: 0x3f7fd0,
   goal: 0x2fa84f,
 };
@@ -189,8 +192,9 @@ class Viewer {
       }
     }
     const obstacleMat = material(kColors.obstacle);
+    const extraMat = material(kColors.extra, 0.85);
     this.obstacles = b.obstacles.map((entry) => {
-      const group = shapesGroup(entry.name, entry.shapes, obstacleMat);
+      const group = shapesGroup(entry.name, entry.shapes, entry.extra ? extraMat : obstacleMat);
       setPose(group, entry.pose);
       this.content.add(group);
       return { entry, group };

@@ -336,7 +336,8 @@ json make_view_bundle(const Scene& scene, const Plan& plan, const std::string& p
     obstacles.push_back({{"name", extra.name},
                          {"shapes", shapes_json(extra.shapes)},
                          {"pose", pose_json(extra.poses.front())},
-                         {"track", track}});
+                         {"track", track},
+                         {"extra", true}});
   }
   bundle["obstacles"] = obstacles;
 
