@@ -285,10 +285,13 @@ PlannerResult ExecutePlanner::solve(const Problem& problem, const Termination& t
 
     // The draws, in a fixed order (the run's seed decides everything).
     const double fraction = rng.uniform(s.aim_time_min, s.aim_time_max);
-    const double t_aim = path.start() + fraction * (path.end() - path.start());
+    double t_aim = path.start() + fraction * (path.end() - path.start());
     const Vec3 offset = rng.unit_vector() * (s.aim_offset * std::cbrt(rng.uniform()));
     const double speed = rng.uniform(s.sphere_speed_min, s.sphere_speed_max);
     const double dwell = rng.uniform(0.0, s.dwell_max);
+    // It cannot arrive before it had the time to come: no sphere is on its
+    // way already when the run starts.
+    t_aim = std::max(t_aim, path.start() + s.sphere_travel / speed);
     const int link = links[static_cast<std::size_t>(rng.below(links.size()))];
     compute_kinematics(scene.model, path.at(t_aim), data);
     const CollisionShape sphere = CollisionShape::sphere(moving.radius);
